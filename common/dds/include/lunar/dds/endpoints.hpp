@@ -1,0 +1,186 @@
+#pragma once
+/// Typed writer and reader helpers. QoS comes only from the XML profiles, by profile name.
+
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/DataWriterListener.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastrtps/rtps/common/SerializedPayload.h>
+
+#include <atomic>
+#include <deque>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "lunar/dds/participant.hpp"
+#include "lunar/dds/topics.hpp"
+#include "lunar/dds/waker.hpp"
+
+namespace lunar::dds {
+
+/// Writer of one topic type T, with its match count.
+template <class T>
+class Writer : private eprosima::fastdds::dds::DataWriterListener {
+ public:
+  Writer(Participant& p, const std::string& profile, Waker* waker = nullptr,
+         const std::string& topic_name = TopicTraits<T>::kName)
+      : participant_(p), waker_(waker) {
+    auto* topic = p.topic(topic_name, eprosima::fastdds::dds::TypeSupport(new typename TopicTraits<T>::PubSubType()));
+    writer_ = p.publisher()->create_datawriter_with_profile(topic, profile, this);
+    if (writer_ == nullptr) {
+      throw DdsError("cannot create writer on " + topic_name + " with profile " + profile);
+    }
+  }
+  ~Writer() override {
+    if (writer_ != nullptr) {
+      writer_->set_listener(nullptr);
+      participant_.publisher()->delete_datawriter(writer_);
+    }
+  }
+  Writer(const Writer&) = delete;
+  Writer& operator=(const Writer&) = delete;
+
+  /// Publishes one sample; false when DDS refused it (e.g. history full past the blocking time).
+  bool write(T& sample) { return writer_->write(&sample); }
+
+  /// Number of readers currently matched.
+  int matched() const { return matched_.load(); }
+
+  /// Waits until every matched reliable reader acknowledged every sample; false on timeout.
+  bool wait_for_acks(double timeout_s) {
+    const auto sec = static_cast<std::int32_t>(timeout_s);
+    const auto nsec = static_cast<std::uint32_t>((timeout_s - sec) * 1e9);
+    return writer_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(sec, nsec)) ==
+           eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
+  }
+
+ private:
+  void on_publication_matched(eprosima::fastdds::dds::DataWriter*,
+                              const eprosima::fastdds::dds::PublicationMatchedStatus& s) override {
+    matched_.store(s.current_count);
+    if (waker_ != nullptr) {
+      waker_->notify();
+    }
+  }
+
+  Participant& participant_;
+  Waker* waker_;
+  eprosima::fastdds::dds::DataWriter* writer_ = nullptr;
+  std::atomic<int> matched_{0};
+};
+
+/// Reader of one topic type T: samples are taken in the listener into a queue the node drains.
+template <class T>
+class Reader : private eprosima::fastdds::dds::DataReaderListener {
+ public:
+  Reader(Participant& p, const std::string& profile, Waker* waker = nullptr,
+         const std::string& topic_name = TopicTraits<T>::kName)
+      : participant_(p), waker_(waker) {
+    auto* topic = p.topic(topic_name, eprosima::fastdds::dds::TypeSupport(new typename TopicTraits<T>::PubSubType()));
+    reader_ = p.subscriber()->create_datareader_with_profile(topic, profile, this);
+    if (reader_ == nullptr) {
+      throw DdsError("cannot create reader on " + topic_name + " with profile " + profile);
+    }
+  }
+  ~Reader() override {
+    if (reader_ != nullptr) {
+      reader_->set_listener(nullptr);
+      participant_.subscriber()->delete_datareader(reader_);
+    }
+  }
+  Reader(const Reader&) = delete;
+  Reader& operator=(const Reader&) = delete;
+
+  /// Moves every queued sample into out (appending); returns how many.
+  std::size_t take_all(std::vector<T>& out) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const std::size_t n = queue_.size();
+    for (auto& s : queue_) {
+      out.push_back(std::move(s));
+    }
+    queue_.clear();
+    return n;
+  }
+
+  /// Pops the oldest queued sample into out; false when the queue is empty.
+  bool pop(T& out) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (queue_.empty()) {
+      return false;
+    }
+    out = std::move(queue_.front());
+    queue_.pop_front();
+    return true;
+  }
+
+  /// Copy of the oldest queued sample without removing it; false when empty.
+  bool peek(T& out) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (queue_.empty()) {
+      return false;
+    }
+    out = queue_.front();
+    return true;
+  }
+
+  std::size_t queued() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return queue_.size();
+  }
+
+  /// Number of writers currently matched.
+  int matched() const { return matched_.load(); }
+  /// Total samples received.
+  std::uint64_t received() const { return received_.load(); }
+
+ private:
+  void on_data_available(eprosima::fastdds::dds::DataReader* reader) override {
+    T sample;
+    eprosima::fastdds::dds::SampleInfo info;
+    bool any = false;
+    while (reader->take_next_sample(&sample, &info) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
+      if (!info.valid_data) {
+        continue;
+      }
+      std::lock_guard<std::mutex> lock(mutex_);
+      queue_.push_back(sample);
+      received_.fetch_add(1);
+      any = true;
+    }
+    if (any && waker_ != nullptr) {
+      waker_->notify();
+    }
+  }
+  void on_subscription_matched(eprosima::fastdds::dds::DataReader*,
+                               const eprosima::fastdds::dds::SubscriptionMatchedStatus& s) override {
+    matched_.store(s.current_count);
+    if (waker_ != nullptr) {
+      waker_->notify();
+    }
+  }
+
+  Participant& participant_;
+  Waker* waker_;
+  eprosima::fastdds::dds::DataReader* reader_ = nullptr;
+  std::mutex mutex_;
+  std::deque<T> queue_;
+  std::atomic<int> matched_{0};
+  std::atomic<std::uint64_t> received_{0};
+};
+
+/// Plain-CDR bytes of a sample, exactly as its PubSubType puts them on the wire (with the
+/// 4-byte encapsulation header).
+template <class T>
+std::vector<std::uint8_t> serialize(const T& sample) {
+  typename TopicTraits<T>::PubSubType pst;
+  T copy = sample;
+  eprosima::fastrtps::rtps::SerializedPayload_t payload(pst.getSerializedSizeProvider(&copy)());
+  if (!pst.serialize(&copy, &payload)) {
+    return {};
+  }
+  return std::vector<std::uint8_t>(payload.data, payload.data + payload.length);
+}
+
+}  // namespace lunar::dds

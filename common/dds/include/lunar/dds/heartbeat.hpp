@@ -1,0 +1,48 @@
+#pragma once
+/// Liveness of a process: Heartbeat samples on the wall clock and on every state change.
+
+#include <chrono>
+#include <cstdint>
+#include <string>
+
+#include "lunar/dds/endpoints.hpp"
+
+namespace lunar::dds {
+
+class HeartbeatPublisher {
+ public:
+  HeartbeatPublisher(Participant& p, std::string process, Waker* waker = nullptr);
+
+  /// Sets the state and info; publishes at once when either changed.
+  void set_state(msg::ProcessState state, const std::string& info = "");
+  /// Publishes when the period (250 ms of wall time) passed since the last heartbeat.
+  void tick(std::uint64_t steps, std::uint64_t overruns, std::uint64_t errors, std::int64_t sim_time_ns);
+  msg::ProcessState state() const { return state_; }
+
+ private:
+  void publish();
+  Writer<msg::Heartbeat> writer_;
+  msg::Heartbeat hb_;
+  msg::ProcessState state_ = msg::PROC_STARTING;
+  std::string info_;
+  std::chrono::steady_clock::time_point last_{};
+};
+
+/// Common command line of the four services.
+struct ServiceOptions {
+  std::string scenario_file;
+  int domain_id = -1;
+  std::string profiles_file;
+  std::string out_dir;
+  bool realtime = false;
+  std::uint64_t run_id = 0;
+};
+
+/// Parses the services' common options (exits 2 with one line on bad options, 0 on --help).
+ServiceOptions parse_service_options(const std::string& process, int argc, char** argv);
+
+/// Runs body(options) and maps exceptions to the bench's exit codes: ConfigError -> 2 (one line
+/// naming file, field, value and bound), DdsError and other failures -> 3.
+int run_service(const std::string& process, int argc, char** argv, int (*body)(const ServiceOptions&));
+
+}  // namespace lunar::dds

@@ -1,0 +1,62 @@
+#pragma once
+/// A DDS participant created from the bench's XML profiles, owning every entity it creates.
+
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+
+#include <map>
+#include <mutex>
+#include <stdexcept>
+#include <string>
+
+namespace lunar::dds {
+
+/// A failure of the DDS layer (profile file not loadable, entity not creatable).
+class DdsError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// How to create a participant.
+struct ParticipantOptions {
+  int domain_id = 0;
+  std::string profiles_file;                       ///< XML profiles (deploy/profiles/lunar.xml)
+  std::string profile = "lunar_participant";      ///< participant profile name in that file
+  std::string name;                                ///< participant name seen in discovery
+};
+
+/// Default profiles file: $LUNAR_DDS_PROFILES, else the source tree's deploy/profiles/lunar.xml.
+std::string default_profiles_file();
+
+/// Domain id: the CLI value when given (>= 0), else $LUNAR_DOMAIN, else 0. Throws
+/// lunar::ConfigError when out of [0, 232].
+int resolve_domain_id(int cli_value);
+
+class Participant {
+ public:
+  explicit Participant(const ParticipantOptions& opts);
+  ~Participant();
+  Participant(const Participant&) = delete;
+  Participant& operator=(const Participant&) = delete;
+
+  /// Registers the type (once) and returns the topic of that name (created once).
+  eprosima::fastdds::dds::Topic* topic(const std::string& name, eprosima::fastdds::dds::TypeSupport type);
+
+  eprosima::fastdds::dds::DomainParticipant* get() { return participant_; }
+  eprosima::fastdds::dds::Publisher* publisher() { return publisher_; }
+  eprosima::fastdds::dds::Subscriber* subscriber() { return subscriber_; }
+  const std::string& name() const { return name_; }
+
+ private:
+  eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
+  eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
+  eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
+  std::map<std::string, eprosima::fastdds::dds::Topic*> topics_;
+  std::mutex mutex_;
+  std::string name_;
+};
+
+}  // namespace lunar::dds

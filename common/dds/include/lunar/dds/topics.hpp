@@ -1,0 +1,38 @@
+#pragma once
+/// Topic names and generated type supports of every bench type.
+
+#include "benchPubSubTypes.h"
+#include "clockPubSubTypes.h"
+#include "guidancePubSubTypes.h"
+#include "sensorsPubSubTypes.h"
+#include "truthPubSubTypes.h"
+
+namespace lunar::dds {
+
+/// TopicTraits<T>::kName is the topic of type T; TopicTraits<T>::PubSubType its type support.
+template <class T>
+struct TopicTraits;
+
+#define LUNAR_DDS_TOPIC(Type, topic_name)                     \
+  template <>                                                 \
+  struct TopicTraits<lunar::msg::Type> {                      \
+    using PubSubType = lunar::msg::Type##PubSubType;          \
+    static constexpr const char* kName = topic_name;          \
+    static constexpr const char* kTypeName = "lunar::msg::" #Type; \
+  };
+
+LUNAR_DDS_TOPIC(SimClock, "lunar/SimClock")
+LUNAR_DDS_TOPIC(TruthState, "lunar/TruthState")
+LUNAR_DDS_TOPIC(ImuSample, "lunar/ImuSample")
+LUNAR_DDS_TOPIC(AltimeterSample, "lunar/AltimeterSample")
+LUNAR_DDS_TOPIC(VelocimeterSample, "lunar/VelocimeterSample")
+LUNAR_DDS_TOPIC(ThrustCommand, "lunar/ThrustCommand")
+LUNAR_DDS_TOPIC(NavState, "lunar/NavState")
+LUNAR_DDS_TOPIC(GuidanceStatus, "lunar/GuidanceStatus")
+LUNAR_DDS_TOPIC(TouchdownReport, "lunar/TouchdownReport")
+LUNAR_DDS_TOPIC(BenchControl, "lunar/BenchControl")
+LUNAR_DDS_TOPIC(Heartbeat, "lunar/Heartbeat")
+
+#undef LUNAR_DDS_TOPIC
+
+}  // namespace lunar::dds

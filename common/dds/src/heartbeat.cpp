@@ -1,0 +1,86 @@
+#include "lunar/dds/heartbeat.hpp"
+
+#include <CLI/CLI.hpp>
+#include <spdlog/spdlog.h>
+#include <unistd.h>
+
+#include <iostream>
+
+#include "lunar/common/errors.hpp"
+#include "lunar/common/logging.hpp"
+
+namespace lunar::dds {
+
+HeartbeatPublisher::HeartbeatPublisher(Participant& p, std::string process, Waker* waker)
+    : writer_(p, "lunar_heartbeat_writer", waker) {
+  hb_.process(process);
+  hb_.header().source(process);
+  hb_.pid(static_cast<std::uint32_t>(::getpid()));
+}
+
+void HeartbeatPublisher::set_state(msg::ProcessState state, const std::string& info) {
+  if (state == state_ && info == info_) {
+    return;
+  }
+  state_ = state;
+  info_ = info;
+  publish();
+}
+
+void HeartbeatPublisher::tick(std::uint64_t steps, std::uint64_t overruns, std::uint64_t errors,
+                              std::int64_t sim_time_ns) {
+  hb_.steps(steps);
+  hb_.overruns(overruns);
+  hb_.errors(errors);
+  hb_.header().sim_time_ns(sim_time_ns);
+  if (std::chrono::steady_clock::now() - last_ >= std::chrono::milliseconds(250)) {
+    publish();
+  }
+}
+
+void HeartbeatPublisher::publish() {
+  last_ = std::chrono::steady_clock::now();
+  hb_.state(state_);
+  hb_.info(info_.substr(0, 127));
+  hb_.wall_time_ns(std::chrono::duration_cast<std::chrono::nanoseconds>(
+                       std::chrono::system_clock::now().time_since_epoch())
+                       .count());
+  hb_.header().seq(hb_.header().seq() + 1);
+  writer_.write(hb_);
+}
+
+ServiceOptions parse_service_options(const std::string& process, int argc, char** argv) {
+  ServiceOptions o;
+  CLI::App app("lunar-" + process + ": one service of the lunar descent HIL bench");
+  app.add_option("--scenario", o.scenario_file, "scenario YAML file")->required()->check(CLI::ExistingFile);
+  app.add_option("--domain", o.domain_id, "DDS domain id (default $LUNAR_DOMAIN or 0)")->check(CLI::Range(0, 232));
+  app.add_option("--profiles", o.profiles_file, "Fast DDS XML profiles (default $LUNAR_DDS_PROFILES)");
+  app.add_option("--out", o.out_dir, "output directory of the run");
+  app.add_flag("--realtime", o.realtime, "pace to the wall clock instead of lockstep");
+  app.add_option("--run-id", o.run_id, "identifier of the run (BenchControl.run_id)");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    std::exit(app.exit(e) == 0 ? 0 : kExitBadInput);
+  }
+  if (o.profiles_file.empty()) {
+    o.profiles_file = default_profiles_file();
+  }
+  return o;
+}
+
+int run_service(const std::string& process, int argc, char** argv, int (*body)(const ServiceOptions&)) {
+  init_logging(process);
+  try {
+    const ServiceOptions opts = parse_service_options(process, argc, argv);
+    return body(opts);
+  } catch (const ConfigError& e) {
+    std::cerr << "lunar-" << process << ": " << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const std::exception& e) {
+    spdlog::critical("failed: {}", e.what());
+    return kExitServiceFailed;
+  }
+}
+
+}  // namespace lunar::dds

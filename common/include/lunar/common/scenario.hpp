@@ -1,0 +1,116 @@
+#pragma once
+/// A scenario: everything one bench run needs, loaded from YAML and validated field by field.
+/// Every process of a run loads the same file, so all derive the same schedule and state.
+
+#include <cstdint>
+#include <optional>
+#include <string>
+
+namespace lunar {
+
+/// The Moon model.
+struct MoonConfig {
+  double mu_m3ps2 = 4.9028e12;          ///< gravitational parameter
+  double radius_m = 1737.4e3;           ///< spherical surface radius
+  bool rotation = true;                 ///< the surface (and the site) rotates
+  double rotation_rate_radps = 2.6616995e-6;  ///< sidereal rate about MCI z
+  bool paper_mode = false;              ///< constant gravity toward the centre (the paper's model)
+  double paper_g_mps2 = 1.623;          ///< gravity in paper mode
+};
+
+/// The lander.
+struct VehicleConfig {
+  std::string name = "lander";
+  double dry_mass_kg = 700.0;
+  double propellant_kg = 900.0;
+  double max_thrust_N = 6500.0;
+  double isp_s = 320.0;
+  double throttle_min = 0.1;            ///< fraction of max thrust
+  double throttle_max = 1.0;
+  double max_slew_rate_dps = 20.0;      ///< attitude slew rate limit
+  double slew_time_constant_s = 0.2;    ///< attitude pointing time constant
+};
+
+/// Initial orbit, Keplerian elements about the Moon's centre in MCI.
+struct OrbitConfig {
+  double periapsis_altitude_m = 100e3;
+  double apoapsis_altitude_m = 100e3;
+  double inclination_deg = 0.0;
+  double raan_deg = 0.0;
+  double arg_periapsis_deg = 0.0;
+  double true_anomaly_deg = 0.0;
+};
+
+/// Landing site on the (rotating) spherical surface.
+struct SiteConfig {
+  double lat_deg = 0.0;
+  double lon_deg = 0.0;
+};
+
+/// Periods of every periodic activity [ns]; each a multiple of the bus step.
+struct RatesConfig {
+  std::int64_t bus_step_ns = 5'000'000;
+  std::int64_t plant_substep_ns = 1'000'000;
+  std::int64_t imu_period_ns = 5'000'000;
+  std::int64_t altimeter_period_ns = 50'000'000;
+  std::int64_t velocimeter_period_ns = 50'000'000;
+  std::int64_t guidance_period_ns = 20'000'000;
+};
+
+/// Altimeter and velocimeter envelopes (ideal sensors at this stage).
+struct SensorsConfig {
+  std::string imu = "ideal";
+  double altimeter_max_range_m = 20e3;
+  double velocimeter_max_range_m = 10e3;
+};
+
+/// Guidance settings.
+struct GuidanceConfig {
+  double ignition_time_s = 10.0;             ///< engine ignition [s of sim time]
+  double braking_thrust_to_mass_mps2 = 3.0;  ///< the paper's N during braking
+  double terminal_speed_mps = 40.0;          ///< switch to the terminal phase below this speed
+  double terminal_decel_mps2 = 0.8;          ///< planned net deceleration of the terminal phase
+  double touchdown_speed_mps = 0.8;          ///< commanded vertical speed at contact
+  double velocity_gain_per_s = 0.5;          ///< terminal velocity loop gain
+};
+
+/// Pass/fail limits of the run, each optional.
+struct LimitsConfig {
+  std::optional<double> vertical_speed_mps;
+  std::optional<double> horizontal_speed_mps;
+  std::optional<double> tilt_deg;
+  std::optional<double> miss_distance_m;
+};
+
+/// What the lander survives: beyond any of these, the touchdown is a crash.
+struct CrashConfig {
+  double vertical_speed_mps = 3.0;
+  double horizontal_speed_mps = 2.0;
+  double tilt_deg = 15.0;
+};
+
+/// One scenario file.
+struct Scenario {
+  std::string file;                  ///< path it was loaded from
+  std::string name;
+  std::uint64_t seed = 1;
+  std::int64_t duration_ns = 1200LL * 1'000'000'000LL;  ///< sim-time limit of the run
+  MoonConfig moon;
+  VehicleConfig vehicle;
+  OrbitConfig orbit;
+  SiteConfig site;
+  RatesConfig rates;
+  SensorsConfig sensors;
+  GuidanceConfig guidance;
+  LimitsConfig limits;
+  CrashConfig crash;
+};
+
+/// Loads and validates a scenario file. Throws ConfigError with one line
+/// "FILE: FIELD = VALUE: BOUND" on the first bad or unknown field.
+Scenario load_scenario(const std::string& path);
+
+/// Parses and validates a scenario from YAML text; file is used in messages only.
+Scenario parse_scenario(const std::string& yaml_text, const std::string& file);
+
+}  // namespace lunar

@@ -1,0 +1,336 @@
+#include "lunar/common/scenario.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <set>
+#include <sstream>
+
+#include "lunar/common/errors.hpp"
+
+namespace lunar {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+std::string fmt_number(double v) {
+  std::ostringstream os;
+  os.precision(10);
+  os << v;
+  return os.str();
+}
+
+/// Reads one YAML mapping, checking every field's type and range, and rejecting unknown keys.
+class Section {
+ public:
+  Section(YAML::Node node, std::string file, std::string path)
+      : node_(std::move(node)), file_(std::move(file)), path_(std::move(path)) {
+    if (node_ && !node_.IsNull() && !node_.IsMap()) {
+      fail(path_.empty() ? "(top level)" : path_, "<not a mapping>", "must be a mapping of fields");
+    }
+  }
+
+  [[noreturn]] void fail(const std::string& field, const std::string& value,
+                         const std::string& bound) const {
+    throw ConfigError(file_ + ": " + field + " = " + value + ": " + bound);
+  }
+
+  std::string field(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
+
+  /// Number in [lo, hi] (lo_open/hi_open for strict bounds); keeps def when absent.
+  double number(const std::string& key, double def, double lo, double hi, bool lo_open = false,
+                bool hi_open = false) {
+    const YAML::Node n = get(key);
+    if (!n) {
+      return def;
+    }
+    double v = 0.0;
+    const std::string text = n.IsScalar() ? n.Scalar() : std::string("<not a number>");
+    try {
+      v = n.as<double>();
+    } catch (const YAML::Exception&) {
+      fail(field(key), text, "must be a number");
+    }
+    if (!std::isfinite(v)) {
+      fail(field(key), text, "must be a finite number");
+    }
+    const bool below = lo_open ? v <= lo : v < lo;
+    const bool above = hi_open ? v >= hi : v > hi;
+    if (below || above) {
+      fail(field(key), fmt_number(v), bound_text(lo, hi, lo_open, hi_open));
+    }
+    return v;
+  }
+
+  std::optional<double> optional_number(const std::string& key, double lo, double hi,
+                                        bool lo_open = false) {
+    if (!get(key)) {
+      return std::nullopt;
+    }
+    return number(key, 0.0, lo, hi, lo_open);
+  }
+
+  std::uint64_t uinteger(const std::string& key, std::uint64_t def) {
+    const YAML::Node n = get(key);
+    if (!n) {
+      return def;
+    }
+    try {
+      const auto v = n.as<long long>();
+      if (v < 0) {
+        fail(field(key), n.Scalar(), "must be an integer >= 0");
+      }
+      return static_cast<std::uint64_t>(v);
+    } catch (const YAML::Exception&) {
+      fail(field(key), n.IsScalar() ? n.Scalar() : "<not a scalar>", "must be an integer >= 0");
+    }
+  }
+
+  bool boolean(const std::string& key, bool def) {
+    const YAML::Node n = get(key);
+    if (!n) {
+      return def;
+    }
+    try {
+      return n.as<bool>();
+    } catch (const YAML::Exception&) {
+      fail(field(key), n.IsScalar() ? n.Scalar() : "<not a scalar>", "must be true or false");
+    }
+  }
+
+  std::string text(const std::string& key, const std::string& def,
+                   const std::set<std::string>& allowed = {}) {
+    const YAML::Node n = get(key);
+    if (!n) {
+      return def;
+    }
+    if (!n.IsScalar()) {
+      fail(field(key), "<not a scalar>", "must be a string");
+    }
+    const std::string v = n.Scalar();
+    if (!allowed.empty() && allowed.count(v) == 0) {
+      std::string list;
+      for (const auto& a : allowed) {
+        list += (list.empty() ? "" : ", ") + a;
+      }
+      fail(field(key), v, "must be one of " + list);
+    }
+    return v;
+  }
+
+  /// Period in ns from a rate in Hz; the period must be a whole number of nanoseconds.
+  std::int64_t period_from_hz(const std::string& key, std::int64_t def_ns, double max_hz) {
+    const double def_hz = 1e9 / static_cast<double>(def_ns);
+    const double hz = number(key, def_hz, 0.0, max_hz, true);
+    const double period = 1e9 / hz;
+    const auto period_ns = static_cast<std::int64_t>(std::llround(period));
+    if (std::fabs(period - static_cast<double>(period_ns)) > 1e-6 * period) {
+      fail(field(key), fmt_number(hz), "must give a whole number of nanoseconds per period");
+    }
+    return period_ns;
+  }
+
+  Section sub(const std::string& key) { return Section(get(key), file_, field(key)); }
+
+  /// Rejects every key that was never read: a typo never passes silently.
+  void finish() const {
+    if (!node_ || !node_.IsMap()) {
+      return;
+    }
+    for (const auto& kv : node_) {
+      const std::string key = kv.first.as<std::string>();
+      if (used_.count(key) == 0) {
+        fail(field(key), kv.second.IsScalar() ? kv.second.Scalar() : "...", "unknown field");
+      }
+    }
+  }
+
+ private:
+  YAML::Node get(const std::string& key) {
+    used_.insert(key);
+    if (!node_ || !node_.IsMap()) {
+      return YAML::Node(YAML::NodeType::Undefined);
+    }
+    YAML::Node n = node_[key];
+    if (n && n.IsNull()) {
+      fail(field(key), "null", "must have a value");
+    }
+    return n;
+  }
+
+  static std::string bound_text(double lo, double hi, bool lo_open, bool hi_open) {
+    if (hi == kInf) {
+      return std::string("must be ") + (lo_open ? "> " : ">= ") + fmt_number(lo);
+    }
+    return std::string("must be in ") + (lo_open ? "(" : "[") + fmt_number(lo) + ", " +
+           fmt_number(hi) + (hi_open ? ")" : "]");
+  }
+
+  YAML::Node node_;
+  std::string file_;
+  std::string path_;
+  std::set<std::string> used_;
+};
+
+void check_multiple(const Section& s, const std::string& field, std::int64_t period_ns,
+                    std::int64_t base_ns, const std::string& base_name) {
+  if (period_ns % base_ns != 0) {
+    s.fail(field, std::to_string(1e9 / static_cast<double>(period_ns)) + " Hz",
+           "period must be a whole multiple of the " + base_name + " (" +
+               std::to_string(base_ns) + " ns)");
+  }
+}
+
+}  // namespace
+
+Scenario parse_scenario(const std::string& yaml_text, const std::string& file) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml_text);
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(file + ": line " + std::to_string(e.mark.line + 1) + ": invalid YAML: " + e.msg);
+  }
+  if (!root || root.IsNull()) {
+    throw ConfigError(file + ": (top level) = <empty>: must be a mapping of fields");
+  }
+  Scenario sc;
+  sc.file = file;
+  Section top(root, file, "");
+  sc.name = top.text("name", "unnamed");
+  sc.seed = top.uinteger("seed", 1);
+  sc.duration_ns = std::llround(top.number("duration_s", 1200.0, 0.0, 86400.0, true) * 1e9);
+
+  {
+    Section s = top.sub("moon");
+    sc.moon.mu_m3ps2 = s.number("mu_m3ps2", sc.moon.mu_m3ps2, 0.0, kInf, true);
+    sc.moon.radius_m = s.number("radius_m", sc.moon.radius_m, 0.0, kInf, true);
+    sc.moon.rotation = s.boolean("rotation", sc.moon.rotation);
+    sc.moon.rotation_rate_radps =
+        s.number("rotation_rate_radps", sc.moon.rotation_rate_radps, -1e-3, 1e-3);
+    sc.moon.paper_mode = s.boolean("paper_mode", sc.moon.paper_mode);
+    sc.moon.paper_g_mps2 = s.number("paper_g_mps2", sc.moon.paper_g_mps2, 0.0, 100.0, true);
+    s.finish();
+  }
+  {
+    Section s = top.sub("vehicle");
+    VehicleConfig& v = sc.vehicle;
+    v.name = s.text("name", v.name);
+    if (v.name.empty() || v.name.size() > 15) {
+      s.fail(s.field("name"), v.name, "must have 1 to 15 characters");
+    }
+    v.dry_mass_kg = s.number("dry_mass_kg", v.dry_mass_kg, 0.0, kInf, true);
+    v.propellant_kg = s.number("propellant_kg", v.propellant_kg, 0.0, kInf);
+    v.max_thrust_N = s.number("max_thrust_N", v.max_thrust_N, 0.0, kInf, true);
+    v.isp_s = s.number("isp_s", v.isp_s, 0.0, 1e4, true);
+    v.throttle_min = s.number("throttle_min", v.throttle_min, 0.0, 1.0);
+    v.throttle_max = s.number("throttle_max", v.throttle_max, 0.0, 1.0, true);
+    if (v.throttle_min > v.throttle_max) {
+      s.fail(s.field("throttle_min"), fmt_number(v.throttle_min),
+             "must be <= vehicle.throttle_max (" + fmt_number(v.throttle_max) + ")");
+    }
+    v.max_slew_rate_dps = s.number("max_slew_rate_dps", v.max_slew_rate_dps, 0.0, 360.0, true);
+    v.slew_time_constant_s = s.number("slew_time_constant_s", v.slew_time_constant_s, 0.0, 100.0, true);
+    s.finish();
+  }
+  {
+    Section s = top.sub("orbit");
+    OrbitConfig& o = sc.orbit;
+    o.periapsis_altitude_m = s.number("periapsis_altitude_m", o.periapsis_altitude_m, 0.0, 1e8, true);
+    o.apoapsis_altitude_m = s.number("apoapsis_altitude_m", o.apoapsis_altitude_m, 0.0, 1e8, true);
+    if (o.apoapsis_altitude_m < o.periapsis_altitude_m) {
+      s.fail(s.field("apoapsis_altitude_m"), fmt_number(o.apoapsis_altitude_m),
+             "must be >= orbit.periapsis_altitude_m (" + fmt_number(o.periapsis_altitude_m) + ")");
+    }
+    o.inclination_deg = s.number("inclination_deg", o.inclination_deg, 0.0, 180.0);
+    o.raan_deg = s.number("raan_deg", o.raan_deg, -360.0, 360.0);
+    o.arg_periapsis_deg = s.number("arg_periapsis_deg", o.arg_periapsis_deg, -360.0, 360.0);
+    o.true_anomaly_deg = s.number("true_anomaly_deg", o.true_anomaly_deg, -360.0, 360.0);
+    s.finish();
+  }
+  {
+    Section s = top.sub("site");
+    sc.site.lat_deg = s.number("lat_deg", sc.site.lat_deg, -90.0, 90.0);
+    sc.site.lon_deg = s.number("lon_deg", sc.site.lon_deg, -180.0, 360.0);
+    s.finish();
+  }
+  {
+    Section s = top.sub("rates");
+    RatesConfig& r = sc.rates;
+    const double bus_ms = s.number("bus_step_ms", 5.0, 0.0, 1000.0, true);
+    r.bus_step_ns = std::llround(bus_ms * 1e6);
+    if (std::fabs(bus_ms * 1e6 - static_cast<double>(r.bus_step_ns)) > 1e-6) {
+      s.fail(s.field("bus_step_ms"), fmt_number(bus_ms), "must be a whole number of nanoseconds");
+    }
+    r.plant_substep_ns = s.period_from_hz("plant_hz", r.plant_substep_ns, 1e6);
+    r.imu_period_ns = s.period_from_hz("imu_hz", r.imu_period_ns, 1e5);
+    r.altimeter_period_ns = s.period_from_hz("altimeter_hz", r.altimeter_period_ns, 1e5);
+    r.velocimeter_period_ns = s.period_from_hz("velocimeter_hz", r.velocimeter_period_ns, 1e5);
+    r.guidance_period_ns = s.period_from_hz("guidance_hz", r.guidance_period_ns, 1e5);
+    if (r.bus_step_ns % r.plant_substep_ns != 0) {
+      s.fail(s.field("plant_hz"), fmt_number(1e9 / static_cast<double>(r.plant_substep_ns)),
+             "substep must divide the bus step (" + std::to_string(r.bus_step_ns) + " ns)");
+    }
+    check_multiple(s, s.field("imu_hz"), r.imu_period_ns, r.bus_step_ns, "bus step");
+    check_multiple(s, s.field("altimeter_hz"), r.altimeter_period_ns, r.imu_period_ns, "IMU period");
+    check_multiple(s, s.field("velocimeter_hz"), r.velocimeter_period_ns, r.imu_period_ns, "IMU period");
+    check_multiple(s, s.field("guidance_hz"), r.guidance_period_ns, r.imu_period_ns, "IMU period");
+    s.finish();
+  }
+  {
+    Section s = top.sub("sensors");
+    sc.sensors.imu = s.text("imu", sc.sensors.imu, {"ideal"});
+    sc.sensors.altimeter_max_range_m =
+        s.number("altimeter_max_range_m", sc.sensors.altimeter_max_range_m, 0.0, 1e7, true);
+    sc.sensors.velocimeter_max_range_m =
+        s.number("velocimeter_max_range_m", sc.sensors.velocimeter_max_range_m, 0.0, 1e7, true);
+    s.finish();
+  }
+  {
+    Section s = top.sub("guidance");
+    GuidanceConfig& g = sc.guidance;
+    g.ignition_time_s = s.number("ignition_time_s", g.ignition_time_s, 0.0, kInf);
+    g.braking_thrust_to_mass_mps2 =
+        s.number("braking_thrust_to_mass_mps2", g.braking_thrust_to_mass_mps2, 0.0, 100.0, true);
+    g.terminal_speed_mps = s.number("terminal_speed_mps", g.terminal_speed_mps, 0.0, 2000.0, true);
+    g.terminal_decel_mps2 = s.number("terminal_decel_mps2", g.terminal_decel_mps2, 0.0, 50.0, true);
+    g.touchdown_speed_mps = s.number("touchdown_speed_mps", g.touchdown_speed_mps, 0.0, 20.0, true);
+    g.velocity_gain_per_s = s.number("velocity_gain_per_s", g.velocity_gain_per_s, 0.0, 100.0, true);
+    s.finish();
+  }
+  {
+    Section s = top.sub("limits");
+    sc.limits.vertical_speed_mps = s.optional_number("vertical_speed_mps", 0.0, kInf, true);
+    sc.limits.horizontal_speed_mps = s.optional_number("horizontal_speed_mps", 0.0, kInf, true);
+    sc.limits.tilt_deg = s.optional_number("tilt_deg", 0.0, 180.0, true);
+    sc.limits.miss_distance_m = s.optional_number("miss_distance_m", 0.0, kInf, true);
+    s.finish();
+  }
+  {
+    Section s = top.sub("crash");
+    sc.crash.vertical_speed_mps = s.number("vertical_speed_mps", sc.crash.vertical_speed_mps, 0.0, kInf, true);
+    sc.crash.horizontal_speed_mps =
+        s.number("horizontal_speed_mps", sc.crash.horizontal_speed_mps, 0.0, kInf, true);
+    sc.crash.tilt_deg = s.number("tilt_deg", sc.crash.tilt_deg, 0.0, 180.0, true);
+    s.finish();
+  }
+  top.finish();
+  if (sc.duration_ns % sc.rates.bus_step_ns != 0) {
+    top.fail("duration_s", fmt_number(static_cast<double>(sc.duration_ns) * 1e-9),
+             "must be a whole number of bus steps");
+  }
+  return sc;
+}
+
+Scenario load_scenario(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) {
+    throw ConfigError(path + ": cannot open the scenario file");
+  }
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return parse_scenario(ss.str(), path);
+}
+
+}  // namespace lunar

@@ -1,0 +1,24 @@
+#!/usr/bin/env bash
+# Installs what the bench needs to build, run and test, from Debian 12's packages, and only
+# what is missing (apt-get update runs first when something is).
+set -euo pipefail
+PACKAGES=(
+  g++ cmake ninja-build pkg-config
+  libfastrtps-dev libfastcdr-dev fastddsgen
+  libeigen3-dev libspdlog-dev libfmt-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libboost-dev
+  libgtest-dev libgmock-dev
+  python3 tcpdump iproute2 procps
+)
+missing=()
+for p in "${PACKAGES[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "deploy/setup.sh: installing ${missing[*]}"
+  SUDO=""
+  [ "$(id -u)" = 0 ] || SUDO=sudo
+  $SUDO apt-get update
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y --no-install-recommends "${missing[@]}"
+fi

@@ -1,0 +1,5 @@
+add_subdirectory(plant)
+add_subdirectory(imu)
+add_subdirectory(guidance)
+add_subdirectory(monitor)
+add_subdirectory(bench)

@@ -1,0 +1,8 @@
+add_library(lunar_bench_core STATIC core/launcher.cpp core/summary.cpp core/inprocess.cpp)
+target_include_directories(lunar_bench_core PUBLIC core/include)
+target_link_libraries(lunar_bench_core PUBLIC lunar::common lunar_plant_core lunar_imu_core lunar_guidance_core
+                      nlohmann_json::nlohmann_json PRIVATE lunar_warnings)
+
+add_executable(lunar-bench main.cpp node/bench_node.cpp)
+target_include_directories(lunar-bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(lunar-bench PRIVATE lunar_bench_core lunar::dds spdlog::spdlog CLI11::CLI11 lunar_warnings)

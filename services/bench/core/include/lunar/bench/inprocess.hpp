@@ -1,0 +1,26 @@
+#pragma once
+/// The same lockstep schedule as the multi-process bench, with the cores called directly in one
+/// process and no DDS: the baseline that tells what the transport costs, and a cross-check that
+/// the distributed run reaches the same end state.
+
+#include <cstdint>
+#include <optional>
+
+#include "lunar/common/outcome.hpp"
+#include "lunar/common/scenario.hpp"
+#include "lunar/plant/plant_core.hpp"
+
+namespace lunar::bench {
+
+struct InprocessResult {
+  std::uint64_t steps = 0;
+  double sim_time_s = 0.0;
+  std::optional<Touchdown> touchdown;
+  plant::Truth final_truth;
+};
+
+/// Runs the scenario to its end. Called every progress_every steps with the current truth.
+InprocessResult run_inprocess(const Scenario& sc, void (*progress)(const plant::Truth&, void*) = nullptr,
+                              void* user = nullptr, std::uint64_t progress_every = 1000);
+
+}  // namespace lunar::bench

@@ -1,0 +1,65 @@
+#pragma once
+/// Process launch, the bench's hardware boundary toward the OS: a real POSIX implementation and
+/// a fake for tests.
+
+#include <sys/types.h>
+
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace lunar::bench {
+
+/// Starts, polls and stops child processes.
+class ProcessLauncher {
+ public:
+  virtual ~ProcessLauncher() = default;
+  /// Starts argv[0] with argv, stdout and stderr appended to log_path. Returns the pid, or -1
+  /// with error set.
+  virtual pid_t spawn(const std::vector<std::string>& argv, const std::string& log_path, std::string& error) = 0;
+  /// The exit code once the process ended (128 + signal when killed by one), else nullopt.
+  virtual std::optional<int> poll(pid_t pid) = 0;
+  /// Sends SIGTERM (graceful) or SIGKILL.
+  virtual void terminate(pid_t pid) = 0;
+  virtual void kill(pid_t pid) = 0;
+};
+
+/// Real processes: posix_spawn, waitpid, kill by pid (never by name).
+class PosixLauncher : public ProcessLauncher {
+ public:
+  pid_t spawn(const std::vector<std::string>& argv, const std::string& log_path, std::string& error) override;
+  std::optional<int> poll(pid_t pid) override;
+  void terminate(pid_t pid) override;
+  void kill(pid_t pid) override;
+
+ private:
+  std::map<pid_t, int> exited_;
+};
+
+/// Test double: records spawns; processes "exit" when the test says so.
+class FakeLauncher : public ProcessLauncher {
+ public:
+  pid_t spawn(const std::vector<std::string>& argv, const std::string& log_path, std::string& error) override;
+  std::optional<int> poll(pid_t pid) override;
+  void terminate(pid_t pid) override;
+  void kill(pid_t pid) override;
+
+  /// Makes pid exit with code.
+  void exit(pid_t pid, int code) { exit_codes_[pid] = code; }
+  /// When true, terminate() makes a process exit with 0 (a well-behaved service).
+  bool exit_on_terminate = true;
+  std::vector<std::vector<std::string>> spawned;
+  std::vector<pid_t> terminated;
+  std::vector<pid_t> killed;
+
+ private:
+  pid_t next_ = 1000;
+  std::map<pid_t, int> exit_codes_;
+};
+
+/// Stops every pid still running: SIGTERM, up to grace_s of waiting, then SIGKILL. Returns the
+/// exit code of each (pid -> code).
+std::map<pid_t, int> stop_all(ProcessLauncher& launcher, const std::vector<pid_t>& pids, double grace_s);
+
+}  // namespace lunar::bench

@@ -1,0 +1,59 @@
+#pragma once
+/// The run summary and its JSON form: a stable schema scripts rely on (see README).
+
+#include <nlohmann/json.hpp>
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "lunar/common/outcome.hpp"
+#include "lunar/common/scenario.hpp"
+
+namespace lunar::bench {
+
+/// Version of the JSON summary schema; bump on any incompatible change.
+inline constexpr int kSummarySchemaVersion = 1;
+
+struct ProcessRecord {
+  std::string name;
+  int pid = 0;
+  std::optional<int> exit_code;  ///< null when it never started
+};
+
+struct RunSummary {
+  std::string scenario;
+  std::string scenario_file;
+  std::string mode;  ///< "lockstep", "realtime" or "inprocess"
+  int domain_id = 0;
+  std::vector<ProcessRecord> processes;
+  double sim_time_s = 0.0;
+  double wall_time_s = 0.0;
+  std::uint64_t steps = 0;
+  std::uint64_t overruns = 0;
+  Verdict verdict = Verdict::kFailed;
+  std::vector<LimitResult> limits;
+  std::optional<Touchdown> touchdown;
+  std::string digest;           ///< combined digest of every recorded stream ("" without monitor)
+  std::uint64_t samples = 0;    ///< samples recorded by the monitor
+  std::string message;          ///< one line for people: what happened
+  std::string out_dir;
+};
+
+/// Real-time factor: simulated seconds per wall second (0 when no wall time elapsed).
+double real_time_factor(const RunSummary& s);
+
+/// Fills verdict and limits from the touchdown (or its absence) unless the verdict is already
+/// kFailed or kAborted.
+void judge_run(RunSummary& s, const Scenario& sc);
+
+/// Exit code of lunar-bench run: 0 all limits passed, 1 a limit failed (or no landing), 3 a
+/// service failed.
+int exit_code(const RunSummary& s);
+
+nlohmann::json to_json(const RunSummary& s);
+
+/// The few lines printed at the end of a run.
+std::string human_summary(const RunSummary& s);
+
+}  // namespace lunar::bench

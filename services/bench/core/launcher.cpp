@@ -1,0 +1,126 @@
+#include "lunar/bench/launcher.hpp"
+
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <chrono>
+#include <cstring>
+#include <thread>
+
+extern char** environ;
+
+namespace lunar::bench {
+
+pid_t PosixLauncher::spawn(const std::vector<std::string>& argv, const std::string& log_path, std::string& error) {
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log_path.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+  posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
+  posix_spawn_file_actions_addopen(&actions, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
+  posix_spawnattr_t attr;
+  posix_spawnattr_init(&attr);
+  sigset_t none;
+  sigemptyset(&none);
+  posix_spawnattr_setsigmask(&attr, &none);  // the child starts with no signal blocked
+  posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETSIGMASK);
+  std::vector<char*> args;
+  for (const auto& a : argv) {
+    args.push_back(const_cast<char*>(a.c_str()));
+  }
+  args.push_back(nullptr);
+  pid_t pid = -1;
+  const int rc = posix_spawn(&pid, args[0], &actions, &attr, args.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  posix_spawnattr_destroy(&attr);
+  if (rc != 0) {
+    error = std::string("cannot start ") + argv[0] + ": " + std::strerror(rc);
+    return -1;
+  }
+  return pid;
+}
+
+std::optional<int> PosixLauncher::poll(pid_t pid) {
+  if (auto it = exited_.find(pid); it != exited_.end()) {
+    return it->second;
+  }
+  int status = 0;
+  const pid_t r = ::waitpid(pid, &status, WNOHANG);
+  if (r == 0) {
+    return std::nullopt;
+  }
+  int code = 255;
+  if (r == pid) {
+    code = WIFEXITED(status) ? WEXITSTATUS(status) : (WIFSIGNALED(status) ? 128 + WTERMSIG(status) : 255);
+  }
+  exited_[pid] = code;
+  return code;
+}
+
+void PosixLauncher::terminate(pid_t pid) { ::kill(pid, SIGTERM); }
+void PosixLauncher::kill(pid_t pid) { ::kill(pid, SIGKILL); }
+
+pid_t FakeLauncher::spawn(const std::vector<std::string>& argv, const std::string&, std::string&) {
+  spawned.push_back(argv);
+  return next_++;
+}
+std::optional<int> FakeLauncher::poll(pid_t pid) {
+  if (auto it = exit_codes_.find(pid); it != exit_codes_.end()) {
+    return it->second;
+  }
+  return std::nullopt;
+}
+void FakeLauncher::terminate(pid_t pid) {
+  terminated.push_back(pid);
+  if (exit_on_terminate && exit_codes_.count(pid) == 0) {
+    exit_codes_[pid] = 0;
+  }
+}
+void FakeLauncher::kill(pid_t pid) {
+  killed.push_back(pid);
+  if (exit_codes_.count(pid) == 0) {
+    exit_codes_[pid] = 128 + 9;
+  }
+}
+
+std::map<pid_t, int> stop_all(ProcessLauncher& launcher, const std::vector<pid_t>& pids, double grace_s) {
+  std::map<pid_t, int> codes;
+  for (pid_t p : pids) {
+    if (auto c = launcher.poll(p)) {
+      codes[p] = *c;
+    } else {
+      launcher.terminate(p);
+    }
+  }
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(grace_s);
+  while (codes.size() < pids.size() && std::chrono::steady_clock::now() < deadline) {
+    for (pid_t p : pids) {
+      if (codes.count(p) == 0) {
+        if (auto c = launcher.poll(p)) {
+          codes[p] = *c;
+        }
+      }
+    }
+    if (codes.size() < pids.size()) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+  }
+  for (pid_t p : pids) {
+    if (codes.count(p) == 0) {
+      launcher.kill(p);
+      for (int i = 0; i < 500; ++i) {
+        if (auto c = launcher.poll(p)) {
+          codes[p] = *c;
+          break;
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      }
+    }
+  }
+  return codes;
+}
+
+}  // namespace lunar::bench

@@ -1,0 +1,129 @@
+#include "lunar/bench/summary.hpp"
+
+#include <cmath>
+#include <sstream>
+
+#include "lunar/common/errors.hpp"
+
+namespace lunar::bench {
+
+double real_time_factor(const RunSummary& s) { return s.wall_time_s > 0.0 ? s.sim_time_s / s.wall_time_s : 0.0; }
+
+void judge_run(RunSummary& s, const Scenario& sc) {
+  if (s.verdict == Verdict::kFailed || s.verdict == Verdict::kAborted) {
+    s.limits = check_limits(nullptr, sc.limits);
+    return;
+  }
+  if (!s.touchdown) {
+    s.verdict = Verdict::kNoTouchdown;
+    s.limits = check_limits(nullptr, sc.limits);
+    return;
+  }
+  s.verdict = judge(*s.touchdown, sc.crash);
+  s.limits = check_limits(&*s.touchdown, sc.limits);
+}
+
+int exit_code(const RunSummary& s) {
+  if (s.verdict == Verdict::kFailed) {
+    return kExitServiceFailed;
+  }
+  bool pass = s.verdict == Verdict::kLanded;
+  for (const auto& l : s.limits) {
+    pass = pass && l.pass;
+  }
+  return pass ? kExitOk : kExitLimitFailed;
+}
+
+namespace {
+nlohmann::json number_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+}  // namespace
+
+nlohmann::json to_json(const RunSummary& s) {
+  nlohmann::json j;
+  j["schema_version"] = kSummarySchemaVersion;
+  j["scenario"] = s.scenario;
+  j["scenario_file"] = s.scenario_file;
+  j["mode"] = s.mode;
+  j["domain_id"] = s.domain_id;
+  j["processes"] = nlohmann::json::array();
+  for (const auto& p : s.processes) {
+    j["processes"].push_back({{"name", p.name}, {"pid", p.pid},
+                              {"exit_code", p.exit_code ? nlohmann::json(*p.exit_code) : nlohmann::json(nullptr)}});
+  }
+  j["sim_time_s"] = s.sim_time_s;
+  j["wall_time_s"] = s.wall_time_s;
+  j["real_time_factor"] = real_time_factor(s);
+  j["steps"] = s.steps;
+  j["overruns"] = s.overruns;
+  j["verdict"] = verdict_name(s.verdict);
+  j["limits"] = nlohmann::json::array();
+  for (const auto& l : s.limits) {
+    j["limits"].push_back({{"name", l.name}, {"limit", l.limit}, {"value", number_or_null(l.value)}, {"pass", l.pass}});
+  }
+  if (s.touchdown && s.touchdown->reason == EndReason::kContact) {
+    const Touchdown& t = *s.touchdown;
+    j["touchdown"] = {{"vertical_speed_mps", t.vertical_speed_mps},
+                      {"horizontal_speed_mps", t.horizontal_speed_mps},
+                      {"tilt_deg", t.tilt_deg},
+                      {"miss_distance_m", t.miss_distance_m},
+                      {"downrange_error_m", t.downrange_error_m},
+                      {"crossrange_error_m", t.crossrange_error_m},
+                      {"propellant_used_kg", t.propellant_used_kg},
+                      {"propellant_left_kg", t.propellant_left_kg},
+                      {"time_s", t.time_s}};
+  } else {
+    j["touchdown"] = nullptr;
+  }
+  if (s.touchdown) {
+    // How the run ended, whatever the reason: the state a deterministic rerun must reproduce.
+    const Touchdown& t = *s.touchdown;
+    j["end"] = {{"reason", t.reason == EndReason::kContact ? "contact" : "time_limit"},
+                {"time_s", t.time_s},
+                {"altitude_m", t.altitude_m},
+                {"vertical_speed_mps", t.vertical_speed_mps},
+                {"horizontal_speed_mps", t.horizontal_speed_mps},
+                {"miss_distance_m", t.miss_distance_m},
+                {"propellant_left_kg", t.propellant_left_kg}};
+  } else {
+    j["end"] = nullptr;
+  }
+  j["propellant_exhausted"] = s.touchdown ? s.touchdown->propellant_exhausted : false;
+  j["digest"] = s.digest;
+  j["samples"] = s.samples;
+  j["message"] = s.message;
+  j["out_dir"] = s.out_dir;
+  return j;
+}
+
+std::string human_summary(const RunSummary& s) {
+  std::ostringstream os;
+  os.setf(std::ios::fixed);
+  os.precision(2);
+  os << "=== " << s.scenario << " (" << s.mode << "): " << verdict_name(s.verdict);
+  if (!s.message.empty()) {
+    os << ": " << s.message;
+  }
+  os << "\n";
+  os << "sim " << s.sim_time_s << " s in " << s.wall_time_s << " s wall (real-time factor "
+     << real_time_factor(s) << "), " << s.steps << " steps\n";
+  if (s.touchdown && s.touchdown->reason == EndReason::kContact) {
+    const Touchdown& t = *s.touchdown;
+    os << "touchdown at t = " << t.time_s << " s: vertical " << t.vertical_speed_mps << " m/s, horizontal "
+       << t.horizontal_speed_mps << " m/s, tilt " << t.tilt_deg << " deg\n";
+    os << "miss " << t.miss_distance_m << " m (downrange " << t.downrange_error_m << " m, cross range "
+       << t.crossrange_error_m << " m); propellant used " << t.propellant_used_kg << " kg, left "
+       << t.propellant_left_kg << " kg" << (t.propellant_exhausted ? " (EXHAUSTED)" : "") << "\n";
+  } else if (s.touchdown) {
+    os << "no touchdown: altitude " << s.touchdown->altitude_m << " m at t = " << s.touchdown->time_s << " s\n";
+  }
+  for (const auto& l : s.limits) {
+    os << "limit " << l.name << " <= " << l.limit << ": " << l.value << " " << (l.pass ? "PASS" : "FAIL") << "\n";
+  }
+  for (const auto& p : s.processes) {
+    os << "process " << p.name << " pid " << p.pid << " exit "
+       << (p.exit_code ? std::to_string(*p.exit_code) : std::string("-")) << "\n";
+  }
+  return os.str();
+}
+
+}  // namespace lunar::bench

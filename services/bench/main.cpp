@@ -1,0 +1,67 @@
+// lunar-bench: launcher, supervisor and scenario runner of the lunar descent HIL bench.
+#include <CLI/CLI.hpp>
+#include <spdlog/spdlog.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <iostream>
+
+#include "lunar/common/errors.hpp"
+#include "lunar/common/logging.hpp"
+#include "lunar/dds/participant.hpp"
+#include "node/bench_node.hpp"
+
+namespace {
+
+std::string self_dir() {
+  std::error_code ec;
+  const auto p = std::filesystem::read_symlink("/proc/self/exe", ec);
+  return ec ? std::string(".") : p.parent_path().string();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  lunar::init_logging("bench");
+  CLI::App app("lunar-bench: runs the lunar descent HIL bench");
+  app.require_subcommand(1);
+  lunar::bench::RunOptions opts;
+  auto* run = app.add_subcommand("run", "run one scenario on the multi-process bench");
+  run->add_option("scenario", opts.scenario_file, "scenario YAML file")->required()->check(CLI::ExistingFile);
+  bool lockstep_flag = false;
+  auto* lockstep = run->add_flag("--lockstep", lockstep_flag, "lockstep: the plant waits for every due participant (default)");
+  auto* realtime = run->add_flag("--realtime", opts.realtime, "real time: the plant paces to the wall clock");
+  lockstep->excludes(realtime);
+  run->add_flag("--inprocess", opts.inprocess, "run the cores in this process without DDS (baseline)")->excludes(realtime);
+  run->add_option("--domain", opts.domain_id, "DDS domain id (default $LUNAR_DOMAIN or 0)")->check(CLI::Range(0, 232));
+  run->add_option("--json", opts.json_file, "write the JSON run summary to this file");
+  run->add_option("--out", opts.out_dir, "directory for everything the run produces (default out/<scenario name>)");
+  run->add_option("--profiles", opts.profiles_file, "Fast DDS XML profiles (default $LUNAR_DDS_PROFILES or deploy/profiles/lunar.xml)");
+  run->add_option("--bin-dir", opts.bin_dir, "directory of the service executables (default: next to lunar-bench)");
+  run->add_option("--discovery-timeout-s", opts.discovery_timeout_s, "seconds to wait for every service to be ready")
+      ->check(CLI::Range(1.0, 600.0));
+  run->add_option("--timeout-s", opts.run_timeout_s, "wall-clock limit of the run in seconds (0: from the scenario)")
+      ->check(CLI::Range(0.0, 86400.0));
+  bool quiet = false;
+  run->add_flag("--quiet", quiet, "no progress line");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);
+    return rc == 0 ? 0 : lunar::kExitBadInput;
+  }
+  opts.progress = !quiet;
+  if (opts.bin_dir.empty()) {
+    opts.bin_dir = self_dir();
+  }
+  try {
+    lunar::bench::PosixLauncher launcher;
+    return lunar::bench::run_bench(opts, launcher);
+  } catch (const lunar::ConfigError& e) {
+    std::cerr << "lunar-bench: " << e.what() << "\n";
+    return lunar::kExitBadInput;
+  } catch (const std::exception& e) {
+    std::cerr << "lunar-bench: failed: " << e.what() << "\n";
+    return lunar::kExitServiceFailed;
+  }
+}

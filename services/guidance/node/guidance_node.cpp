@@ -1,0 +1,208 @@
+#include "node/guidance_node.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+
+#include "lunar/common/errors.hpp"
+#include "lunar/common/schedule.hpp"
+#include "lunar/dds/endpoints.hpp"
+#include "lunar/dds/shutdown.hpp"
+#include "lunar/guidance/guidance_core.hpp"
+
+namespace lunar::guidance {
+namespace {
+
+using namespace std::chrono_literals;
+
+ImuInput to_core(const msg::ImuSample& m) {
+  ImuInput s;
+  s.t_ns = m.header().sim_time_ns();
+  s.interval_ns = m.interval_ns();
+  s.dv_B_mps = vec_from_array(m.dv_B_mps());
+  s.dtheta_B_rad = vec_from_array(m.dtheta_B_rad());
+  s.status = m.status();
+  return s;
+}
+
+msg::GuidancePhase to_msg(Phase p) {
+  switch (p) {
+    case Phase::kCoast: return msg::PHASE_COAST;
+    case Phase::kIgnitionWait: return msg::PHASE_IGNITION_WAIT;
+    case Phase::kBraking: return msg::PHASE_BRAKING;
+    case Phase::kTerminal: return msg::PHASE_TERMINAL;
+    case Phase::kTouchdown: return msg::PHASE_TOUCHDOWN;
+    case Phase::kAbort: return msg::PHASE_ABORT;
+    case Phase::kFault: return msg::PHASE_FAULT;
+  }
+  return msg::PHASE_FAULT;
+}
+
+void stamp(msg::SampleHeader& h, std::int64_t t_ns, std::uint32_t seq) {
+  h.sim_time_ns(t_ns);
+  h.seq(seq);
+  h.source("guidance");
+}
+
+}  // namespace
+
+int run_guidance_node(const dds::ServiceOptions& opts) {
+  const Scenario sc = load_scenario(opts.scenario_file);
+  GuidanceCore core(Config{sc});
+  const Schedule sched(sc.rates);
+
+  dds::Waker waker;
+  dds::ShutdownSignal shutdown(&waker);
+  dds::Participant participant({dds::resolve_domain_id(opts.domain_id), opts.profiles_file, "lunar_participant", "guidance"});
+  const std::string wprof = opts.realtime ? "lunar_realtime_writer" : "lunar_lockstep_writer";
+  const std::string rprof = opts.realtime ? "lunar_realtime_reader" : "lunar_lockstep_reader";
+  dds::Reader<msg::ImuSample> imu_r(participant, rprof, &waker);
+  dds::Reader<msg::AltimeterSample> alt_r(participant, rprof, &waker);
+  dds::Reader<msg::VelocimeterSample> vel_r(participant, rprof, &waker);
+  dds::Reader<msg::BenchControl> control_r(participant, "lunar_control_reader", &waker);
+  dds::Writer<msg::ThrustCommand> cmd_w(participant, wprof, &waker);
+  dds::Writer<msg::NavState> nav_w(participant, wprof, &waker);
+  dds::Writer<msg::GuidanceStatus> status_w(participant, wprof, &waker);
+  dds::HeartbeatPublisher heartbeat(participant, "guidance", &waker);
+
+  bool stop = false;
+  std::vector<msg::BenchControl> controls;
+  const auto poll_control = [&] {
+    controls.clear();
+    control_r.take_all(controls);
+    for (const auto& c : controls) {
+      if ((opts.run_id == 0 || c.run_id() == opts.run_id) && c.command() == msg::CMD_STOP) {
+        stop = true;
+      }
+    }
+  };
+  const auto missing = [&]() -> std::string {
+    std::string m;
+    if (imu_r.matched() < 1) m += " ImuSample writer (imu)";
+    if (alt_r.matched() < 1) m += " AltimeterSample writer (imu)";
+    if (vel_r.matched() < 1) m += " VelocimeterSample writer (imu)";
+    if (cmd_w.matched() < 2) m += " ThrustCommand readers (plant, monitor)";
+    if (nav_w.matched() < 1) m += " NavState reader (monitor)";
+    if (status_w.matched() < 1) m += " GuidanceStatus reader (monitor)";
+    if (control_r.matched() < 1) m += " BenchControl writer (bench)";
+    return m;
+  };
+
+  Inputs in;
+  std::int64_t t_g = 0;                 // next guidance cycle
+  std::int64_t imu_done_ns = 0;         // newest IMU stamp taken into a cycle
+  std::int64_t newest_alt_ns = 0;
+  std::int64_t newest_vel_ns = 0;
+  std::uint32_t cmd_seq = 0;
+  std::uint32_t nav_seq = 0;
+  std::uint32_t status_seq = 0;
+  std::uint64_t cycles = 0;
+  std::uint64_t errors = 0;
+  msg::ImuSample imu_msg;
+  msg::AltimeterSample alt_msg;
+  msg::VelocimeterSample vel_msg;
+
+  // Moves the samples stamped <= t_g into the cycle's inputs; true when the cycle may run.
+  const auto gather = [&]() -> bool {
+    while (imu_r.peek(imu_msg) && imu_msg.header().sim_time_ns() <= t_g) {
+      imu_r.pop(imu_msg);
+      if (in.imu_count < kMaxImuPerCycle) {
+        in.imu[in.imu_count++] = to_core(imu_msg);
+      } else {
+        ++errors;
+      }
+      imu_done_ns = imu_msg.header().sim_time_ns();
+    }
+    while (alt_r.peek(alt_msg) && alt_msg.header().sim_time_ns() <= t_g) {
+      alt_r.pop(alt_msg);
+      in.altimeter = AltimeterInput{alt_msg.header().sim_time_ns(), alt_msg.range_m(), alt_msg.valid()};
+      newest_alt_ns = alt_msg.header().sim_time_ns();
+    }
+    while (vel_r.peek(vel_msg) && vel_msg.header().sim_time_ns() <= t_g) {
+      vel_r.pop(vel_msg);
+      in.velocimeter = VelocimeterInput{vel_msg.header().sim_time_ns(), vec_from_array(vel_msg.v_rel_B_mps()), vel_msg.valid()};
+      newest_vel_ns = vel_msg.header().sim_time_ns();
+    }
+    const bool imu_ok = !sched.imu_due(t_g) || imu_done_ns >= t_g;
+    if (opts.realtime) {
+      // Real time: run once the IMU reached the cycle time (or went past it: a lost sample).
+      return imu_ok || (imu_r.peek(imu_msg) && imu_msg.header().sim_time_ns() > t_g);
+    }
+    return imu_ok && (!sched.altimeter_due(t_g) || newest_alt_ns >= t_g) &&
+           (!sched.velocimeter_due(t_g) || newest_vel_ns >= t_g);
+  };
+
+  while (!shutdown.requested() && !stop) {
+    bool ready_cycle = false;
+    waker.wait_for(
+        [&] {
+          poll_control();
+          ready_cycle = heartbeat.state() != msg::PROC_STARTING && gather();
+          return shutdown.requested() || stop || ready_cycle;
+        },
+        100ms);
+    if (heartbeat.state() == msg::PROC_STARTING || heartbeat.state() == msg::PROC_READY) {
+      const std::string m = missing();
+      if (heartbeat.state() == msg::PROC_STARTING || !m.empty()) {
+        heartbeat.set_state(m.empty() ? msg::PROC_READY : msg::PROC_STARTING, m.empty() ? "" : "waiting for" + m);
+      }
+    }
+    heartbeat.tick(cycles, 0, errors, t_g);
+    if (!ready_cycle || shutdown.requested() || stop) {
+      continue;
+    }
+    heartbeat.set_state(msg::PROC_RUNNING);
+    const Outputs out = core.step(t_g, in);
+    in.imu_count = 0;
+    in.altimeter.reset();
+    in.velocimeter.reset();
+
+    msg::ThrustCommand c;
+    stamp(c.header(), t_g, ++cmd_seq);
+    c.engine_on(out.command.engine_on);
+    c.mode(msg::THRUST_THROTTLE);
+    c.throttle(out.command.throttle);
+    c.thrust_N(out.command.throttle * sc.vehicle.max_thrust_N);
+    c.u_thrust_I(to_array(out.command.u_thrust_I));
+    msg::NavState n;
+    stamp(n.header(), t_g, ++nav_seq);
+    n.r_I_m(to_array(out.nav.r_I_m));
+    n.v_I_mps(to_array(out.nav.v_I_mps));
+    n.q_IB(to_array(out.nav.q_IB));
+    n.mass_kg(out.nav.mass_kg);
+    n.altitude_m(out.nav.altitude_m);
+    n.cov_rv(out.nav.cov_rv);
+    n.initialised(true);
+    msg::GuidanceStatus s;
+    stamp(s.header(), t_g, ++status_seq);
+    s.phase(to_msg(out.status.phase));
+    s.altitude_m(out.status.altitude_m);
+    s.speed_mps(out.status.speed_mps);
+    s.alpha_deg(out.status.alpha_deg);
+    s.thrust_to_mass_mps2(out.status.thrust_to_mass_mps2);
+    s.range_to_site_m(out.status.range_to_site_m);
+    s.rejected_samples(out.status.rejected_samples);
+    s.imu_gaps(out.status.imu_gaps);
+    s.message(out.status.message);
+    // Status and navigation first: the command is what the plant waits for.
+    bool ok = status_w.write(s);
+    ok = nav_w.write(n) && ok;
+    ok = cmd_w.write(c) && ok;
+    if (!ok) {
+      ++errors;
+      spdlog::error("write refused at t = {} ns", t_g);
+    }
+    ++cycles;
+    // Next cycle: the next multiple of the guidance period after the newest IMU sample used.
+    const std::int64_t period = sched.guidance_period_ns();
+    t_g = std::max(t_g + period, (imu_done_ns / period + 1) * period);
+  }
+  heartbeat.set_state(msg::PROC_STOPPING);
+  cmd_w.wait_for_acks(5.0);
+  nav_w.wait_for_acks(5.0);
+  status_w.wait_for_acks(5.0);
+  spdlog::info("guidance stopped: {} cycles, {} errors", cycles, errors);
+  return kExitOk;
+}
+
+}  // namespace lunar::guidance

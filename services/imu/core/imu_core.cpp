@@ -1,0 +1,95 @@
+#include "lunar/imu/imu_core.hpp"
+
+#include <cmath>
+
+#include "lunar/common/errors.hpp"
+#include "lunar/common/schedule.hpp"
+
+namespace lunar::imu {
+
+void Config::validate() const {
+  if (scenario.rates.imu_period_ns % scenario.rates.bus_step_ns != 0) {
+    throw ConfigError(scenario.file + ": rates.imu_hz: period must be a multiple of the bus step");
+  }
+}
+
+ImuCore::ImuCore(const Config& cfg) : cfg_(cfg), moon_(cfg.scenario.moon) {
+  cfg_.validate();
+  reset(0);
+}
+
+void ImuCore::reset(std::int64_t t0_ns) {
+  last_t_ns_ = t0_ns;
+  acc_start_ns_ = t0_ns;
+  acc_dv_B_.setZero();
+  acc_q_ = Quat::Identity();
+  rejected_ = 0;
+}
+
+namespace {
+bool finite(const TruthInput& in) {
+  return in.r_I_m.allFinite() && in.v_I_mps.allFinite() && in.q_IB.coeffs().allFinite() &&
+         in.dv_B_mps.allFinite() && in.dtheta_B_rad.allFinite() && std::fabs(in.q_IB.norm() - 1.0) < 1e-6;
+}
+}  // namespace
+
+Outputs ImuCore::step(std::int64_t t_ns, const TruthInput& truth) {
+  Outputs out;
+  if (t_ns == last_t_ns_ && truth.t_ns == t_ns && truth.interval_start_ns == t_ns && finite(truth)) {
+    return out;  // the initial state: no interval to integrate yet
+  }
+  if (!finite(truth) || truth.t_ns != t_ns || truth.interval_start_ns != last_t_ns_ || t_ns <= last_t_ns_) {
+    ++rejected_;
+    return out;
+  }
+  // Compose this bus step's increments onto the running IMU interval.
+  acc_dv_B_ += acc_q_ * truth.dv_B_mps;
+  acc_q_ = (acc_q_ * quat_from_rotvec(truth.dtheta_B_rad)).normalized();
+  last_t_ns_ = t_ns;
+
+  const Schedule sched(cfg_.scenario.rates);
+  if (sched.imu_due(t_ns)) {
+    ImuOutput s;
+    s.t_ns = t_ns;
+    s.interval_ns = t_ns - acc_start_ns_;
+    s.dv_B_mps = acc_dv_B_;
+    s.dtheta_B_rad = rotvec_from_quat(acc_q_);
+    s.compensated = true;
+    s.status = kStatusValid;
+    out.imu = s;
+    acc_start_ns_ = t_ns;
+    acc_dv_B_.setZero();
+    acc_q_ = Quat::Identity();
+  }
+  const double altitude = moon_.altitude_m(truth.r_I_m);
+  if (sched.altimeter_due(t_ns)) {
+    AltimeterOutput a;
+    a.t_ns = t_ns;
+    a.beam_B = -Vec3::UnitX();
+    // Slant range along the beam to the sphere |r + s d| = R (smallest positive root).
+    const Vec3 d = truth.q_IB * a.beam_B;
+    const double R = moon_.radius_m();
+    const double b = truth.r_I_m.dot(d);
+    const double c = truth.r_I_m.squaredNorm() - R * R;
+    const double disc = b * b - c;
+    if (disc >= 0.0 && -b - std::sqrt(disc) > 0.0) {
+      a.range_m = -b - std::sqrt(disc);
+      a.valid = a.range_m <= cfg_.scenario.sensors.altimeter_max_range_m;
+    }
+    a.status = a.valid ? kStatusValid : kStatusOutOfRange;
+    out.altimeter = a;
+  }
+  if (sched.velocimeter_due(t_ns)) {
+    VelocimeterOutput v;
+    v.t_ns = t_ns;
+    v.valid = altitude <= cfg_.scenario.sensors.velocimeter_max_range_m;
+    if (v.valid) {
+      v.v_rel_B_mps = truth.q_IB.conjugate() * moon_.v_rel_I(truth.r_I_m, truth.v_I_mps);
+    }
+    v.status = v.valid ? kStatusValid : kStatusOutOfRange;
+    out.velocimeter = v;
+  }
+  return out;
+}
+
+}  // namespace lunar::imu

@@ -1,0 +1,86 @@
+#pragma once
+/// Sensor emulator: IMU delta-v / delta-angle from the plant's exact increments, the altimeter's
+/// slant range and the Doppler velocimeter's surface-relative velocity. At this stage the
+/// sensors are ideal (error-free); the error models come with the sensor issue. Pure: no DDS.
+
+#include <cstdint>
+#include <optional>
+
+#include "lunar/common/geometry.hpp"
+#include "lunar/common/moon.hpp"
+#include "lunar/common/scenario.hpp"
+
+namespace lunar::imu {
+
+struct Config {
+  Scenario scenario;
+  void validate() const;
+};
+
+/// What the IMU core reads from one TruthState.
+struct TruthInput {
+  std::int64_t t_ns = 0;
+  std::int64_t interval_start_ns = 0;
+  Vec3 r_I_m = Vec3::Zero();
+  Vec3 v_I_mps = Vec3::Zero();
+  Quat q_IB = Quat::Identity();
+  Vec3 dv_B_mps = Vec3::Zero();
+  Vec3 dtheta_B_rad = Vec3::Zero();
+};
+
+struct ImuOutput {
+  std::int64_t t_ns = 0;          ///< end of the interval
+  std::int64_t interval_ns = 0;
+  Vec3 dv_B_mps = Vec3::Zero();
+  Vec3 dtheta_B_rad = Vec3::Zero();
+  bool compensated = true;        ///< increments are exact integrals: coning/sculling included
+  std::uint32_t status = 0;
+};
+
+struct AltimeterOutput {
+  std::int64_t t_ns = 0;
+  double range_m = 0.0;
+  Vec3 beam_B = -Vec3::UnitX();
+  bool valid = false;
+  std::uint32_t status = 0;
+};
+
+struct VelocimeterOutput {
+  std::int64_t t_ns = 0;
+  Vec3 v_rel_B_mps = Vec3::Zero();
+  bool valid = false;
+  std::uint32_t status = 0;
+};
+
+struct Outputs {
+  std::optional<ImuOutput> imu;
+  std::optional<AltimeterOutput> altimeter;
+  std::optional<VelocimeterOutput> velocimeter;
+};
+
+/// Status bits (same values as lunar::msg::SensorStatus).
+inline constexpr std::uint32_t kStatusValid = 1;
+inline constexpr std::uint32_t kStatusOutOfRange = 16;
+
+class ImuCore {
+ public:
+  explicit ImuCore(const Config& cfg);
+  void reset(std::int64_t t0_ns);
+
+  /// Consumes the truth of one bus step (stamped t_ns) and returns the samples due at t_ns.
+  /// A truth input with NaN/inf or out of sequence is rejected (counted, nothing emitted).
+  Outputs step(std::int64_t t_ns, const TruthInput& truth);
+
+  std::uint64_t rejected_inputs() const { return rejected_; }
+
+ private:
+  Config cfg_;
+  MoonModel moon_;
+  std::int64_t last_t_ns_ = 0;
+  std::int64_t acc_start_ns_ = 0;
+  Vec3 acc_dv_B_ = Vec3::Zero();     ///< accumulated, in the body frame at the IMU interval start
+  Quat acc_q_ = Quat::Identity();    ///< attitude increment since the IMU interval start
+  std::uint64_t rejected_ = 0;
+};
+
+}  // namespace lunar::imu

@@ -1,0 +1,55 @@
+#pragma once
+/// Monitor core: per-stream bookkeeping of every sample (count, sequence gaps, digest of the
+/// serialized bytes) and process liveness from heartbeats. Pure: no DDS, no clock (the node
+/// passes wall time in for liveness, sim time for samples).
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "lunar/common/digest.hpp"
+
+namespace lunar::monitor {
+
+/// One writer's stream on one topic.
+struct StreamStats {
+  std::uint64_t samples = 0;
+  std::uint64_t gaps = 0;            ///< samples missing according to header.seq
+  std::uint64_t out_of_order = 0;    ///< seq not above the last one
+  std::uint32_t last_seq = 0;
+  std::int64_t last_sim_time_ns = 0;
+  Digest digest;
+};
+
+class StreamTracker {
+ public:
+  /// Records one sample of topic from source with header seq and its serialized bytes.
+  void add(const std::string& topic, const std::string& source, std::uint32_t seq, std::int64_t sim_time_ns,
+           const std::uint8_t* bytes, std::size_t size);
+  /// Streams keyed "topic/source".
+  const std::map<std::string, StreamStats>& streams() const { return streams_; }
+  std::uint64_t total_gaps() const;
+  std::uint64_t total_samples() const;
+  /// One digest over every stream (in key order), for comparing runs in one line.
+  std::string combined_digest() const;
+
+ private:
+  std::map<std::string, StreamStats> streams_;
+};
+
+/// Liveness of processes from their heartbeats.
+class Liveness {
+ public:
+  explicit Liveness(std::int64_t timeout_ns) : timeout_ns_(timeout_ns) {}
+  void heard(const std::string& process, std::int64_t wall_ns) { last_[process] = wall_ns; }
+  /// Processes heard before whose last heartbeat is older than the timeout at now_ns.
+  std::vector<std::string> stale(std::int64_t now_ns) const;
+  bool known(const std::string& process) const { return last_.count(process) != 0; }
+
+ private:
+  std::int64_t timeout_ns_;
+  std::map<std::string, std::int64_t> last_;
+};
+
+}  // namespace lunar::monitor

@@ -1,0 +1,60 @@
+#include "lunar/monitor/monitor_core.hpp"
+
+namespace lunar::monitor {
+
+void StreamTracker::add(const std::string& topic, const std::string& source, std::uint32_t seq,
+                        std::int64_t sim_time_ns, const std::uint8_t* bytes, std::size_t size) {
+  StreamStats& s = streams_[topic + "/" + source];
+  if (s.samples > 0) {
+    if (seq <= s.last_seq) {
+      ++s.out_of_order;
+    } else if (seq > s.last_seq + 1) {
+      s.gaps += seq - s.last_seq - 1;
+    }
+  } else if (seq > 1) {
+    s.gaps += seq - 1;  // the first samples of this writer never arrived
+  }
+  ++s.samples;
+  s.last_seq = seq;
+  s.last_sim_time_ns = sim_time_ns;
+  s.digest.add(bytes, size);
+}
+
+std::uint64_t StreamTracker::total_gaps() const {
+  std::uint64_t n = 0;
+  for (const auto& [k, s] : streams_) {
+    n += s.gaps;
+  }
+  return n;
+}
+
+std::uint64_t StreamTracker::total_samples() const {
+  std::uint64_t n = 0;
+  for (const auto& [k, s] : streams_) {
+    n += s.samples;
+  }
+  return n;
+}
+
+std::string StreamTracker::combined_digest() const {
+  Digest d;
+  for (const auto& [k, s] : streams_) {
+    d.add(k.data(), k.size());
+    const std::uint64_t v = s.digest.value();
+    d.add(&v, sizeof v);
+    d.add(&s.samples, sizeof s.samples);
+  }
+  return d.hex();
+}
+
+std::vector<std::string> Liveness::stale(std::int64_t now_ns) const {
+  std::vector<std::string> out;
+  for (const auto& [name, t] : last_) {
+    if (now_ns - t > timeout_ns_) {
+      out.push_back(name);
+    }
+  }
+  return out;
+}
+
+}  // namespace lunar::monitor

@@ -1,0 +1,196 @@
+#include "node/monitor_node.hpp"
+
+#include <idl_schemas.hpp>
+#include <nlohmann/json.hpp>
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+
+#include "lunar/common/errors.hpp"
+#include "lunar/common/mcap_writer.hpp"
+#include "lunar/common/scenario.hpp"
+#include "lunar/dds/endpoints.hpp"
+#include "lunar/dds/shutdown.hpp"
+#include "lunar/monitor/monitor_core.hpp"
+
+namespace lunar::monitor {
+namespace {
+
+using namespace std::chrono_literals;
+
+/// One recorded topic: its reader, MCAP channel, and whether it counts in the run digest.
+struct Channel {
+  virtual ~Channel() = default;
+  virtual std::size_t drain(McapWriter& mcap, StreamTracker& tracker) = 0;
+  virtual int matched() const = 0;
+};
+
+template <class T>
+struct TypedChannel : Channel {
+  TypedChannel(dds::Participant& p, const std::string& profile, dds::Waker* w, McapWriter& mcap,
+               const char* idl_text, bool digest)
+      : reader(p, profile, w), in_digest(digest) {
+    const std::string schema = std::string(msg::idl::k_common) + idl_text;
+    const auto sid = mcap.add_schema(dds::TopicTraits<T>::kTypeName, "omgidl", schema);
+    channel_id = mcap.add_channel(sid, dds::TopicTraits<T>::kName, "cdr");
+  }
+  std::size_t drain(McapWriter& mcap, StreamTracker& tracker) override {
+    batch.clear();
+    reader.take_all(batch);
+    for (const T& s : batch) {
+      const std::vector<std::uint8_t> bytes = dds::serialize(s);
+      const auto t = static_cast<std::uint64_t>(std::max<std::int64_t>(0, s.header().sim_time_ns()));
+      mcap.write_message(channel_id, s.header().seq(), t, t, bytes.data(), bytes.size());
+      if (in_digest) {
+        tracker.add(dds::TopicTraits<T>::kName, s.header().source().to_string(), s.header().seq(),
+                    s.header().sim_time_ns(), bytes.data(), bytes.size());
+      }
+    }
+    return batch.size();
+  }
+  int matched() const override { return reader.matched(); }
+
+  dds::Reader<T> reader;
+  std::vector<T> batch;
+  std::uint16_t channel_id = 0;
+  bool in_digest;
+};
+
+}  // namespace
+
+int run_monitor_node(const dds::ServiceOptions& opts) {
+  const lunar::Scenario sc = lunar::load_scenario(opts.scenario_file);
+  const std::filesystem::path out_dir = opts.out_dir.empty() ? std::filesystem::path(".") : std::filesystem::path(opts.out_dir);
+  std::filesystem::create_directories(out_dir);
+
+  McapWriter mcap;
+  if (!mcap.open((out_dir / "recording.mcap").string(), "", "lunar-monitor")) {
+    throw ConfigError((out_dir / "recording.mcap").string() + ": cannot open for writing");
+  }
+  StreamTracker tracker;
+  Liveness liveness(2'000'000'000);
+
+  dds::Waker waker;
+  dds::ShutdownSignal shutdown(&waker);
+  dds::Participant participant({dds::resolve_domain_id(opts.domain_id), opts.profiles_file, "lunar_participant", "monitor"});
+  const std::string rprof = opts.realtime ? "lunar_realtime_reader" : "lunar_record_reader";
+  std::vector<std::unique_ptr<Channel>> data;  // the streams of the run digest
+  data.push_back(std::make_unique<TypedChannel<msg::SimClock>>(participant, rprof, &waker, mcap, msg::idl::k_clock, true));
+  data.push_back(std::make_unique<TypedChannel<msg::TruthState>>(participant, rprof, &waker, mcap, msg::idl::k_truth, true));
+  data.push_back(std::make_unique<TypedChannel<msg::ImuSample>>(participant, rprof, &waker, mcap, msg::idl::k_sensors, true));
+  data.push_back(std::make_unique<TypedChannel<msg::AltimeterSample>>(participant, rprof, &waker, mcap, msg::idl::k_sensors, true));
+  data.push_back(std::make_unique<TypedChannel<msg::VelocimeterSample>>(participant, rprof, &waker, mcap, msg::idl::k_sensors, true));
+  data.push_back(std::make_unique<TypedChannel<msg::ThrustCommand>>(participant, rprof, &waker, mcap, msg::idl::k_guidance, true));
+  data.push_back(std::make_unique<TypedChannel<msg::NavState>>(participant, rprof, &waker, mcap, msg::idl::k_guidance, true));
+  data.push_back(std::make_unique<TypedChannel<msg::GuidanceStatus>>(participant, rprof, &waker, mcap, msg::idl::k_guidance, true));
+  data.push_back(std::make_unique<TypedChannel<msg::TouchdownReport>>(participant, "lunar_control_reader", &waker, mcap, msg::idl::k_bench, true));
+  // Control and heartbeats are recorded but carry run ids and wall time: not in the digest.
+  TypedChannel<msg::BenchControl> control(participant, "lunar_control_reader", &waker, mcap, msg::idl::k_bench, false);
+  TypedChannel<msg::Heartbeat> heartbeats(participant, "lunar_heartbeat_reader", &waker, mcap, msg::idl::k_bench, false);
+  dds::HeartbeatPublisher heartbeat(participant, "monitor", &waker);
+
+  bool stop = false;
+  std::uint64_t stale_events = 0;
+  std::vector<std::string> stale_reported;
+  const auto wall_ns = [] {
+    return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count();
+  };
+  const auto drain_all = [&] {
+    std::size_t n = 0;
+    for (auto& c : data) {
+      n += c->drain(mcap, tracker);
+    }
+    // Control and heartbeats: look at them before recording.
+    std::vector<msg::BenchControl> cmds;
+    control.reader.take_all(cmds);
+    for (const auto& c : cmds) {
+      const auto bytes = dds::serialize(c);
+      const auto t = static_cast<std::uint64_t>(std::max<std::int64_t>(0, c.header().sim_time_ns()));
+      mcap.write_message(control.channel_id, c.header().seq(), t, t, bytes.data(), bytes.size());
+      if ((opts.run_id == 0 || c.run_id() == opts.run_id) && c.command() == msg::CMD_STOP) {
+        stop = true;
+      }
+    }
+    std::vector<msg::Heartbeat> hbs;
+    heartbeats.reader.take_all(hbs);
+    for (const auto& h : hbs) {
+      const auto bytes = dds::serialize(h);
+      const auto t = static_cast<std::uint64_t>(std::max<std::int64_t>(0, h.header().sim_time_ns()));
+      mcap.write_message(heartbeats.channel_id, h.header().seq(), t, t, bytes.data(), bytes.size());
+      liveness.heard(h.process().to_string(), wall_ns());
+      if (h.state() == msg::PROC_FAILED) {
+        spdlog::error("process {} reports failure: {}", h.process(), h.info());
+      }
+    }
+    return n;
+  };
+
+  std::int64_t last_flush = wall_ns();
+  while (!shutdown.requested() && !stop) {
+    waker.wait_for([&] { return shutdown.requested(); }, 50ms);
+    drain_all();
+    std::string m;
+    for (const auto& c : data) {
+      if (c->matched() < 1) {
+        m = " every data writer";
+      }
+    }
+    if (control.matched() < 1) m += " BenchControl writer (bench)";
+    if (heartbeat.state() != msg::PROC_RUNNING) {
+      heartbeat.set_state(m.empty() ? msg::PROC_READY : msg::PROC_STARTING, m.empty() ? "" : "waiting for" + m);
+      if (tracker.total_samples() > 0) heartbeat.set_state(msg::PROC_RUNNING);
+    }
+    heartbeat.tick(tracker.total_samples(), 0, tracker.total_gaps(), 0);
+    for (const auto& name : liveness.stale(wall_ns())) {
+      if (std::find(stale_reported.begin(), stale_reported.end(), name) == stale_reported.end()) {
+        spdlog::warn("no heartbeat from {} for more than 2 s", name);
+        stale_reported.push_back(name);
+        ++stale_events;
+      }
+    }
+    if (wall_ns() - last_flush > 1'000'000'000) {
+      mcap.flush();
+      last_flush = wall_ns();
+    }
+  }
+  // End of run: the data writers flush (wait for our acknowledgements) and then leave; record
+  // until every one of them is gone so nothing in flight is lost.
+  heartbeat.set_state(msg::PROC_STOPPING);
+  const auto deadline = std::chrono::steady_clock::now() + 15s;
+  while (std::chrono::steady_clock::now() < deadline) {
+    drain_all();
+    bool any = false;
+    for (const auto& c : data) {
+      any = any || c->matched() > 0;
+    }
+    if (!any) {
+      break;
+    }
+    waker.wait_for([] { return false; }, 20ms);
+  }
+  drain_all();
+  mcap.close();
+
+  nlohmann::json j;
+  j["digest"] = tracker.combined_digest();
+  j["samples"] = tracker.total_samples();
+  j["gaps"] = tracker.total_gaps();
+  j["stale_heartbeat_events"] = stale_events;
+  j["recorded_messages"] = mcap.messages_written();
+  nlohmann::json streams = nlohmann::json::object();
+  for (const auto& [key, s] : tracker.streams()) {
+    streams[key] = {{"samples", s.samples}, {"gaps", s.gaps}, {"out_of_order", s.out_of_order},
+                    {"last_sim_time_ns", s.last_sim_time_ns}, {"digest", s.digest.hex()}};
+  }
+  j["streams"] = streams;
+  std::ofstream(out_dir / "digest.json") << j.dump(2) << "\n";
+  spdlog::info("monitor stopped: {} samples in {} streams, {} gaps, digest {}", tracker.total_samples(),
+               tracker.streams().size(), tracker.total_gaps(), tracker.combined_digest());
+  (void)sc;
+  return tracker.total_gaps() == 0 ? kExitOk : kExitServiceFailed;
+}
+
+}  // namespace lunar::monitor

@@ -1,0 +1,40 @@
+include(GoogleTest)
+
+# lunar_add_test(NAME name SOURCES ... LIBS ... LABEL unit|integration)
+function(lunar_add_test)
+  cmake_parse_arguments(ARG "" "NAME;LABEL" "SOURCES;LIBS" ${ARGN})
+  add_executable(${ARG_NAME} ${ARG_SOURCES})
+  target_link_libraries(${ARG_NAME} PRIVATE ${ARG_LIBS} GTest::gtest_main lunar_warnings)
+  target_compile_definitions(${ARG_NAME} PRIVATE LUNAR_SOURCE_DIR="${LUNAR_SOURCE_DIR}")
+  gtest_discover_tests(${ARG_NAME} PROPERTIES LABELS ${ARG_LABEL} TIMEOUT 300 DISCOVERY_TIMEOUT 60)
+endfunction()
+
+lunar_add_test(NAME common_test LABEL unit
+  SOURCES common/scenario_test.cpp common/geometry_test.cpp common/mcap_writer_test.cpp common/outcome_test.cpp
+  LIBS lunar::common)
+lunar_add_test(NAME plant_core_test LABEL unit SOURCES services/plant/plant_core_test.cpp LIBS lunar_plant_core)
+lunar_add_test(NAME imu_core_test LABEL unit SOURCES services/imu/imu_core_test.cpp LIBS lunar_imu_core lunar_plant_core)
+lunar_add_test(NAME guidance_core_test LABEL unit SOURCES services/guidance/guidance_core_test.cpp
+  LIBS lunar_guidance_core lunar_imu_core lunar_plant_core)
+lunar_add_test(NAME monitor_core_test LABEL unit SOURCES services/monitor/monitor_core_test.cpp LIBS lunar_monitor_core)
+lunar_add_test(NAME bench_core_test LABEL unit SOURCES services/bench/bench_core_test.cpp LIBS lunar_bench_core)
+lunar_add_test(NAME dds_test LABEL unit SOURCES dds/dds_test.cpp LIBS lunar::dds)
+
+# Integration: the real processes through lunar-bench. Each has a time bound and stops by PID
+# every process it started.
+add_test(NAME integration.bench_lockstep_deterministic
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/bench_lockstep_test.sh $<TARGET_FILE_DIR:lunar-bench>
+          ${CMAKE_CURRENT_BINARY_DIR}/integration-lockstep)
+set_tests_properties(integration.bench_lockstep_deterministic PROPERTIES LABELS integration TIMEOUT 600)
+add_test(NAME integration.bench_failures
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/bench_failure_test.sh $<TARGET_FILE_DIR:lunar-bench>
+          ${CMAKE_CURRENT_BINARY_DIR}/integration-failures)
+set_tests_properties(integration.bench_failures PROPERTIES LABELS integration TIMEOUT 300)
+add_test(NAME integration.network_isolation
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/network_isolation_test.sh $<TARGET_FILE_DIR:lunar-bench>
+          ${CMAKE_CURRENT_BINARY_DIR}/integration-network)
+set_tests_properties(integration.network_isolation PROPERTIES LABELS integration TIMEOUT 300 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
+
+if(LUNAR_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

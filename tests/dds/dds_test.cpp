@@ -1,0 +1,99 @@
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+
+#include "lunar/common/errors.hpp"
+#include "lunar/dds/endpoints.hpp"
+
+namespace lunar::dds {
+namespace {
+
+using namespace std::chrono_literals;
+
+// Each test process uses its own domain so tests running side by side never meet.
+int test_domain() { return 100 + static_cast<int>(::getpid() % 100); }
+
+ParticipantOptions options(const std::string& name) {
+  return {test_domain(), std::string(LUNAR_SOURCE_DIR) + "/deploy/profiles/lunar.xml", "lunar_participant", name};
+}
+
+TEST(DdsTest, ReliableSamplesArriveInOrderBetweenTwoParticipants) {
+  Waker waker;
+  Participant a(options("a"));
+  Participant b(options("b"));
+  Writer<msg::ImuSample> w(a, "lunar_lockstep_writer", &waker);
+  Reader<msg::ImuSample> r(b, "lunar_lockstep_reader", &waker);
+  ASSERT_TRUE(waker.wait_for([&] { return w.matched() == 1 && r.matched() == 1; }, 10s));
+  for (std::uint32_t i = 1; i <= 500; ++i) {
+    msg::ImuSample s;
+    s.sensor("imu");
+    s.header().seq(i);
+    s.header().sim_time_ns(static_cast<std::int64_t>(i) * 5'000'000);
+    s.dv_B_mps({0.1 * i, 0.0, -1.0});
+    ASSERT_TRUE(w.write(s));
+  }
+  ASSERT_TRUE(waker.wait_for([&] { return r.received() == 500; }, 10s));
+  std::vector<msg::ImuSample> got;
+  r.take_all(got);
+  ASSERT_EQ(got.size(), 500u);
+  for (std::uint32_t i = 0; i < 500; ++i) {
+    EXPECT_EQ(got[i].header().seq(), i + 1);
+    EXPECT_DOUBLE_EQ(got[i].dv_B_mps()[0], 0.1 * (i + 1));
+  }
+  EXPECT_TRUE(w.wait_for_acks(5.0));
+}
+
+TEST(DdsTest, TransientLocalControlReachesALateJoiner) {
+  Waker waker;
+  Participant a(options("a"));
+  Writer<msg::BenchControl> w(a, "lunar_control_writer", &waker);
+  msg::BenchControl c;
+  c.command(msg::CMD_START);
+  c.run_id(77);
+  ASSERT_TRUE(w.write(c));
+  Participant b(options("b"));
+  Reader<msg::BenchControl> r(b, "lunar_control_reader", &waker);
+  ASSERT_TRUE(waker.wait_for([&] { return r.received() == 1; }, 10s));
+  msg::BenchControl got;
+  ASSERT_TRUE(r.pop(got));
+  EXPECT_EQ(got.run_id(), 77u);
+  EXPECT_EQ(got.command(), msg::CMD_START);
+}
+
+TEST(DdsTest, SerializedBytesArePlainCdrWithEncapsulationHeader) {
+  msg::TruthState t;
+  t.vehicle("lander");
+  t.header().sim_time_ns(123);
+  const auto bytes = serialize(t);
+  ASSERT_GE(bytes.size(), 4u);
+  EXPECT_EQ(bytes[0], 0x00);
+  EXPECT_EQ(bytes[1], 0x01);  // CDR_LE: plain (XCDR1) little endian
+  const auto again = serialize(t);
+  EXPECT_EQ(bytes, again);
+}
+
+TEST(DdsTest, DomainIdComesFromCliThenEnvironmentAndIsRangeChecked) {
+  ::unsetenv("LUNAR_DOMAIN");
+  EXPECT_EQ(resolve_domain_id(-1), 0);
+  EXPECT_EQ(resolve_domain_id(12), 12);
+  ::setenv("LUNAR_DOMAIN", "17", 1);
+  EXPECT_EQ(resolve_domain_id(-1), 17);
+  EXPECT_EQ(resolve_domain_id(3), 3);
+  ::setenv("LUNAR_DOMAIN", "999", 1);
+  EXPECT_THROW(resolve_domain_id(-1), ConfigError);
+  ::setenv("LUNAR_DOMAIN", "abc", 1);
+  EXPECT_THROW(resolve_domain_id(-1), ConfigError);
+  ::unsetenv("LUNAR_DOMAIN");
+  EXPECT_THROW(resolve_domain_id(233), ConfigError);
+}
+
+TEST(DdsTest, MissingProfilesFileIsAClearError) {
+  ParticipantOptions o = options("x");
+  o.profiles_file = "/nonexistent/profiles.xml";
+  EXPECT_THROW(Participant p(o), DdsError);
+}
+
+}  // namespace
+}  // namespace lunar::dds

@@ -1,0 +1,80 @@
+#!/usr/bin/env bash
+# Bad input exits 2 with one line naming the field; a service that dies or never appears is
+# named, the run exits 3, and nothing is left running.
+source "$(dirname "$0")/lib.sh"
+BIN=$1
+WORK=$2
+rm -rf "$WORK" && mkdir -p "$WORK"
+SC=$HERE/scenarios/short.yaml
+
+# Bad scenario field.
+sed 's/  isp_s: 320/  isp_s: -5/' "$SC" > "$WORK/bad.yaml"
+rc=0; out=$("$BIN/lunar-bench" run "$WORK/bad.yaml" --quiet --out "$WORK/bad" 2>&1) || rc=$?
+[ "$rc" = 2 ] || fail "bad scenario: exit $rc"
+echo "$out" | grep -q "bad.yaml: vehicle.isp_s = -5: must be in (0, 10000]" || fail "bad scenario message: $out"
+[ "$(echo "$out" | wc -l)" = 1 ] || fail "bad scenario: more than one line: $out"
+pass "bad scenario: $out"
+
+# Bad option.
+rc=0; out=$("$BIN/lunar-bench" run "$SC" --domain 999 2>&1) || rc=$?
+[ "$rc" = 2 ] || fail "bad --domain: exit $rc"
+echo "$out" | grep -q -- "--domain" || fail "bad --domain message: $out"
+pass "bad option: $(echo "$out" | head -1)"
+
+# A service that is killed mid-run.
+mkdir -p "$WORK/bin-kill"
+for s in plant guidance monitor; do ln -sf "$BIN/lunar-$s" "$WORK/bin-kill/lunar-$s"; done
+cat > "$WORK/bin-kill/lunar-imu" <<SH
+#!/usr/bin/env bash
+"$BIN/lunar-imu" "\$@" &
+child=\$!
+sleep 4
+kill -9 \$child
+wait \$child
+SH
+chmod +x "$WORK/bin-kill/lunar-imu"
+sed 's/^duration_s: 20/duration_s: 600/' "$SC" > "$WORK/long.yaml"
+rc=0
+timeout 120 "$BIN/lunar-bench" run "$WORK/long.yaml" --quiet --domain "$(pick_domain 3)" --bin-dir "$WORK/bin-kill" \
+  --out "$WORK/kill" --json "$WORK/kill.json" > "$WORK/kill.stdout" 2>&1 || rc=$?
+cat "$WORK/kill.stdout"
+[ "$rc" = 3 ] || fail "killed service: exit $rc"
+[ "$(json "$WORK/kill.json" "j['verdict']")" = failed ] || fail "killed service: verdict"
+json "$WORK/kill.json" "j['message']" | grep -q "lunar-imu" || fail "killed service not named: $(json "$WORK/kill.json" "j['message']")"
+assert_all_gone $(pids_of "$WORK/kill.json")
+pass "killed service named: $(json "$WORK/kill.json" "j['message']")"
+
+# A service that never shows up.
+mkdir -p "$WORK/bin-missing"
+for s in plant imu monitor; do ln -sf "$BIN/lunar-$s" "$WORK/bin-missing/lunar-$s"; done
+printf '#!/bin/sh\nexec sleep 300\n' > "$WORK/bin-missing/lunar-guidance"
+chmod +x "$WORK/bin-missing/lunar-guidance"
+rc=0
+timeout 120 "$BIN/lunar-bench" run "$SC" --quiet --domain "$(pick_domain 4)" --bin-dir "$WORK/bin-missing" \
+  --discovery-timeout-s 4 --out "$WORK/missing" --json "$WORK/missing.json" > "$WORK/missing.stdout" 2>&1 || rc=$?
+cat "$WORK/missing.stdout"
+[ "$rc" = 3 ] || fail "missing service: exit $rc"
+msg=$(json "$WORK/missing.json" "j['message']")
+echo "$msg" | grep -q "discovery timed out" || fail "missing service message: $msg"
+echo "$msg" | grep -q "guidance: no heartbeat" || fail "missing service not named: $msg"
+assert_all_gone $(pids_of "$WORK/missing.json")
+pass "missing service named: $msg"
+
+# SIGINT to the bench mid-run: every service is stopped cleanly, no shared memory is left.
+shm_before=$(ls /dev/shm | sort)
+timeout 120 "$BIN/lunar-bench" run "$WORK/long.yaml" --quiet --domain "$(pick_domain 5)" \
+  --out "$WORK/int" --json "$WORK/int.json" > "$WORK/int.stdout" 2>&1 &
+bench=$!
+for _ in $(seq 600); do grep -q "run started" "$WORK/int/logs/plant.log" 2>/dev/null && break; sleep 0.05; done
+sleep 1
+kill -INT "$bench"
+rc=0; wait "$bench" || rc=$?
+cat "$WORK/int.stdout"
+[ "$(json "$WORK/int.json" "j['verdict']")" = aborted ] || fail "SIGINT: verdict $(json "$WORK/int.json" "j['verdict']")"
+[ "$rc" = 1 ] || fail "SIGINT: exit $rc"
+[ "$(json "$WORK/int.json" "sorted(p['exit_code'] for p in j['processes'])")" = "[0, 0, 0, 0]" ] || \
+  fail "SIGINT: services did not stop cleanly: $(json "$WORK/int.json" "j['processes']")"
+assert_all_gone $(pids_of "$WORK/int.json")
+left=$(comm -13 <(echo "$shm_before") <(ls /dev/shm | sort) | grep -i fastrtps || true)
+[ -z "$left" ] || fail "SIGINT: shared-memory segments left behind: $left"
+pass "SIGINT: run aborted, every service exited 0, no shared memory left"

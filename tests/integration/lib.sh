@@ -1,0 +1,16 @@
+# Helpers of the integration tests (sourced). Every process a test starts is stopped by PID.
+set -euo pipefail
+HERE=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
+fail() { echo "FAIL: $*" >&2; exit 1; }
+pass() { echo "PASS: $*"; }
+# json FILE EXPR: evaluates a Python expression on the JSON document j.
+json() { python3 -c "import json,sys; j=json.load(open(sys.argv[1])); print($2)" "$1"; }
+# A domain id of its own for each test run, so tests side by side never meet.
+pick_domain() { echo $(( ($$ + ${1:-0}) % 150 + 20 )); }
+# Fails when any of the pids is still alive.
+assert_all_gone() {
+  for p in "$@"; do
+    if kill -0 "$p" 2>/dev/null; then fail "process $p is still running"; fi
+  done
+}
+pids_of() { json "$1" "' '.join(str(p['pid']) for p in j['processes'] if p['pid'])"; }

@@ -1,0 +1,124 @@
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include "lunar/bench/inprocess.hpp"
+#include "lunar/bench/launcher.hpp"
+#include "lunar/bench/summary.hpp"
+#include "lunar/common/errors.hpp"
+
+namespace lunar::bench {
+namespace {
+
+TEST(SummaryTest, JsonHasTheStableSchema) {
+  RunSummary s;
+  s.scenario = "x";
+  s.mode = "lockstep";
+  s.processes = {{"plant", 42, 0}, {"imu", 43, std::nullopt}};
+  s.sim_time_s = 10.0;
+  s.wall_time_s = 2.0;
+  s.steps = 2000;
+  Touchdown td;
+  td.vertical_speed_mps = 0.5;
+  s.touchdown = td;
+  Scenario sc;
+  sc.limits.vertical_speed_mps = 1.0;
+  s.verdict = Verdict::kLanded;
+  judge_run(s, sc);
+  const auto j = to_json(s);
+  for (const char* key : {"processes", "sim_time_s", "wall_time_s", "real_time_factor", "steps", "verdict", "limits",
+                          "touchdown", "schema_version", "digest", "end"}) {
+    EXPECT_TRUE(j.contains(key)) << key;
+  }
+  EXPECT_EQ(j["verdict"], "landed");
+  EXPECT_DOUBLE_EQ(j["real_time_factor"].get<double>(), 5.0);
+  EXPECT_EQ(j["processes"][0]["pid"], 42);
+  EXPECT_TRUE(j["processes"][1]["exit_code"].is_null());
+  for (const char* key : {"vertical_speed_mps", "horizontal_speed_mps", "tilt_deg", "miss_distance_m", "downrange_error_m",
+                          "crossrange_error_m", "propellant_used_kg", "propellant_left_kg", "time_s"}) {
+    EXPECT_TRUE(j["touchdown"].contains(key)) << key;
+  }
+  EXPECT_EQ(j["limits"][0]["name"], "vertical_speed_mps");
+  EXPECT_EQ(j["limits"][0]["pass"], true);
+  EXPECT_EQ(exit_code(s), kExitOk);
+}
+
+TEST(SummaryTest, ExitCodesFollowVerdictAndLimits) {
+  Scenario sc;
+  sc.limits.vertical_speed_mps = 1.0;
+  RunSummary s;
+  Touchdown td;
+  td.vertical_speed_mps = 1.5;  // lands (crash envelope 3 m/s) but fails the limit
+  s.touchdown = td;
+  s.verdict = Verdict::kLanded;
+  judge_run(s, sc);
+  EXPECT_EQ(s.verdict, Verdict::kLanded);
+  EXPECT_EQ(exit_code(s), kExitLimitFailed);
+  RunSummary none;
+  none.verdict = Verdict::kLanded;
+  judge_run(none, sc);
+  EXPECT_EQ(none.verdict, Verdict::kNoTouchdown);
+  EXPECT_TRUE(to_json(none)["touchdown"].is_null());
+  EXPECT_EQ(exit_code(none), kExitLimitFailed);
+  RunSummary failed;
+  failed.verdict = Verdict::kFailed;
+  judge_run(failed, sc);
+  EXPECT_EQ(exit_code(failed), kExitServiceFailed);
+}
+
+TEST(LauncherTest, StopAllTerminatesThenKillsWhatIgnoresSigterm) {
+  FakeLauncher l;
+  std::string err;
+  const pid_t a = l.spawn({"a"}, "/dev/null", err);
+  const pid_t b = l.spawn({"b"}, "/dev/null", err);
+  l.exit(a, 3);  // already dead
+  l.exit_on_terminate = false;  // b ignores SIGTERM
+  const auto codes = stop_all(l, {a, b}, 0.05);
+  EXPECT_EQ(codes.at(a), 3);
+  EXPECT_EQ(codes.at(b), 137);
+  EXPECT_EQ(l.terminated, std::vector<pid_t>{b});
+  EXPECT_EQ(l.killed, std::vector<pid_t>{b});
+}
+
+TEST(LauncherTest, PosixLauncherRunsAndReapsARealProcess) {
+  PosixLauncher l;
+  std::string err;
+  const auto wait_exit = [&](pid_t pid) {
+    for (int i = 0; i < 500; ++i) {
+      if (auto c = l.poll(pid)) {
+        return *c;
+      }
+      usleep(10000);
+    }
+    return -1;
+  };
+  const pid_t p = l.spawn({"/bin/sh", "-c", "exit 7"}, "/dev/null", err);
+  ASSERT_GT(p, 0) << err;
+  EXPECT_EQ(wait_exit(p), 7);
+  const pid_t s = l.spawn({"/bin/sleep", "30"}, "/dev/null", err);
+  ASSERT_GT(s, 0) << err;
+  EXPECT_EQ(stop_all(l, {s}, 5.0).at(s), 128 + 15);  // SIGTERM ends it
+  const pid_t q = l.spawn({"/nonexistent/binary"}, "/dev/null", err);
+  if (q > 0) {
+    EXPECT_EQ(wait_exit(q), 127);  // glibc posix_spawn reports exec failure as 127
+  } else {
+    EXPECT_FALSE(err.empty());
+  }
+}
+
+TEST(InprocessTest, SameScenarioGivesTheSameEndStateBitForBit) {
+  Scenario sc;
+  sc.duration_ns = 30LL * 1'000'000'000LL;
+  sc.guidance.ignition_time_s = 5.0;
+  const InprocessResult a = run_inprocess(sc);
+  const InprocessResult b = run_inprocess(sc);
+  EXPECT_EQ(a.steps, 6000u);
+  ASSERT_TRUE(a.touchdown && b.touchdown);
+  EXPECT_EQ(a.touchdown->reason, EndReason::kTimeLimit);
+  EXPECT_EQ(a.final_truth.r_I_m, b.final_truth.r_I_m);
+  EXPECT_EQ(a.final_truth.v_I_mps, b.final_truth.v_I_mps);
+  EXPECT_EQ(a.final_truth.mass_kg, b.final_truth.mass_kg);
+  EXPECT_LT(a.final_truth.mass_kg, sc.vehicle.dry_mass_kg + sc.vehicle.propellant_kg);  // it burned
+}
+
+}  // namespace
+}  // namespace lunar::bench

@@ -1,0 +1,50 @@
+#include "lunar/monitor/monitor_core.hpp"
+
+#include <gtest/gtest.h>
+
+namespace lunar::monitor {
+namespace {
+
+TEST(MonitorCoreTest, SequenceGapsAndReorderingAreCountedPerStream) {
+  StreamTracker t;
+  const std::uint8_t b[2] = {1, 2};
+  t.add("lunar/ImuSample", "imu", 1, 0, b, 2);
+  t.add("lunar/ImuSample", "imu", 2, 5, b, 2);
+  t.add("lunar/ImuSample", "imu", 5, 20, b, 2);   // 3 and 4 missing
+  t.add("lunar/ImuSample", "imu", 5, 20, b, 2);   // repeated
+  t.add("lunar/TruthState", "plant", 3, 0, b, 2); // 1 and 2 never arrived
+  EXPECT_EQ(t.streams().at("lunar/ImuSample/imu").gaps, 2u);
+  EXPECT_EQ(t.streams().at("lunar/ImuSample/imu").out_of_order, 1u);
+  EXPECT_EQ(t.streams().at("lunar/TruthState/plant").gaps, 2u);
+  EXPECT_EQ(t.total_gaps(), 4u);
+  EXPECT_EQ(t.total_samples(), 5u);
+}
+
+TEST(MonitorCoreTest, DigestDependsOnEveryByteAndOnOrder) {
+  const std::uint8_t a[3] = {1, 2, 3};
+  const std::uint8_t b[3] = {1, 2, 4};
+  StreamTracker x;
+  StreamTracker y;
+  StreamTracker z;
+  x.add("t", "s", 1, 0, a, 3);
+  x.add("t", "s", 2, 0, b, 3);
+  y.add("t", "s", 1, 0, a, 3);
+  y.add("t", "s", 2, 0, b, 3);
+  z.add("t", "s", 1, 0, b, 3);
+  z.add("t", "s", 2, 0, a, 3);
+  EXPECT_EQ(x.combined_digest(), y.combined_digest());
+  EXPECT_NE(x.combined_digest(), z.combined_digest());
+}
+
+TEST(MonitorCoreTest, LivenessReportsProcessesThatWentQuiet) {
+  Liveness l(2'000'000'000);
+  l.heard("plant", 0);
+  l.heard("imu", 1'500'000'000);
+  const auto stale = l.stale(3'000'000'000);
+  ASSERT_EQ(stale.size(), 1u);
+  EXPECT_EQ(stale[0], "plant");
+  EXPECT_FALSE(l.known("guidance"));
+}
+
+}  // namespace
+}  // namespace lunar::monitor

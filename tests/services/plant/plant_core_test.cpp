@@ -1,0 +1,152 @@
+#include "lunar/plant/plant_core.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "lunar/common/constants.hpp"
+#include "lunar/common/time.hpp"
+
+namespace lunar::plant {
+namespace {
+
+Scenario base() {
+  Scenario sc;
+  sc.moon.rotation = false;
+  sc.duration_ns = 20000LL * kNsPerS;
+  return sc;
+}
+
+Command hold(const PlantCore& p, bool on, double throttle) {
+  Command c;
+  c.engine_on = on;
+  c.throttle = throttle;
+  c.u_thrust_I = p.truth().q_IB * Vec3::UnitX();
+  return c;
+}
+
+TEST(PlantCoreTest, EngineOffOrbitMatchesKeplerOverOnePeriodAndConservesEnergy) {
+  const Scenario sc = base();
+  PlantCore p(Config{sc});
+  const Vec3 r0 = p.truth().r_I_m;
+  const double a = r0.norm();
+  const double n = std::sqrt(sc.moon.mu_m3ps2 / (a * a * a));
+  const double period_s = 2.0 * std::numbers::pi / n;
+  const auto energy = [&](const Truth& t) { return 0.5 * t.v_I_mps.squaredNorm() - sc.moon.mu_m3ps2 / t.r_I_m.norm(); };
+  const double e0 = energy(p.truth());
+  const Command off = hold(p, false, 0.0);
+  const std::int64_t end_ns = static_cast<std::int64_t>(period_s * 1e9) / 1'000'000 * 1'000'000;
+  std::int64_t t = 0;
+  while (t < end_ns) {
+    const std::int64_t next = std::min(t + sc.rates.bus_step_ns, end_ns);
+    p.step(next, off);
+    t = next;
+  }
+  const double ts = ns_to_s(end_ns);
+  const Vec3 kepler = Eigen::AngleAxisd(n * ts, Vec3::UnitZ()) * r0;  // circular, equatorial
+  EXPECT_LT((p.truth().r_I_m - kepler).norm(), 1e-3);
+  EXPECT_LT(std::fabs((energy(p.truth()) - e0) / e0), 1e-11);
+  EXPECT_FALSE(p.end().has_value());
+}
+
+TEST(PlantCoreTest, SensedDeltaVFollowsTheRocketEquationUnderConstantThrust) {
+  const Scenario sc = base();
+  PlantCore p(Config{sc});
+  const double m0 = p.truth().mass_kg;
+  const Command burn = hold(p, true, 1.0);
+  Vec3 sum_dv_B = Vec3::Zero();
+  for (int k = 1; k <= 2000; ++k) {  // 10 s
+    p.step(k * sc.rates.bus_step_ns, burn);
+    sum_dv_B += p.truth().dv_B_mps;  // attitude is held: body axes do not move
+    EXPECT_LT(p.truth().dtheta_B_rad.norm(), 1e-12);
+  }
+  const double m1 = p.truth().mass_kg;
+  const double mdot = sc.vehicle.max_thrust_N / (sc.vehicle.isp_s * kG0_mps2);
+  EXPECT_NEAR(m0 - m1, mdot * 10.0, 1e-9);
+  const double rocket = sc.vehicle.isp_s * kG0_mps2 * std::log(m0 / m1);
+  EXPECT_NEAR(sum_dv_B.norm(), rocket, 1e-9 * rocket);
+  EXPECT_NEAR(sum_dv_B.normalized().dot(Vec3::UnitX()), 1.0, 1e-12);  // along the thrust axis
+}
+
+TEST(PlantCoreTest, AttitudeSlewIsRateLimitedAndDeltaAngleIsExact) {
+  Scenario sc = base();
+  sc.vehicle.max_slew_rate_dps = 10.0;
+  PlantCore p(Config{sc});
+  const Quat q0 = p.truth().q_IB;
+  Command c = hold(p, false, 0.0);
+  c.u_thrust_I = q0 * Vec3::UnitY();  // 90 deg away
+  Quat q_acc = q0;
+  for (int k = 1; k <= 200; ++k) {  // 1 s
+    p.step(k * sc.rates.bus_step_ns, c);
+    q_acc = q_acc * quat_from_rotvec(p.truth().dtheta_B_rad);
+  }
+  const Vec3 x_B = p.truth().q_IB * Vec3::UnitX();
+  const double moved = std::acos(std::clamp(x_B.dot(q0 * Vec3::UnitX()), -1.0, 1.0)) * kRadToDeg;
+  EXPECT_NEAR(moved, 10.0, 1e-6);
+  EXPECT_LT(q_acc.angularDistance(p.truth().q_IB), 1e-12);
+}
+
+TEST(PlantCoreTest, ThrustTowardTheSurfaceEndsInContactWithAFrozenState) {
+  const Scenario sc = base();
+  PlantCore p(Config{sc});
+  Command down;
+  down.engine_on = true;
+  down.throttle = 1.0;
+  std::int64_t t = 0;
+  while (!p.end() && t < 2000LL * kNsPerS) {
+    down.u_thrust_I = -p.truth().r_I_m.normalized();
+    t += sc.rates.bus_step_ns;
+    p.step(t, down);
+  }
+  ASSERT_TRUE(p.end().has_value());
+  EXPECT_EQ(p.end()->reason, EndReason::kContact);
+  EXPECT_GT(p.end()->vertical_speed_mps, 0.0);
+  EXPECT_GT(p.end()->horizontal_speed_mps, 100.0);
+  EXPECT_TRUE(p.truth().contact);
+  EXPECT_NEAR(p.truth().altitude_m, 0.0, 1e-6);
+  const Vec3 r = p.truth().r_I_m;
+  p.step(t + sc.rates.bus_step_ns, down);
+  EXPECT_EQ(p.truth().r_I_m, r);
+}
+
+TEST(PlantCoreTest, PropellantRunsOutExactlyAndTheEngineStops) {
+  Scenario sc = base();
+  sc.vehicle.propellant_kg = 1.0;
+  PlantCore p(Config{sc});
+  const Command burn = hold(p, true, 1.0);
+  for (int k = 1; k <= 400; ++k) {  // 2 s: more than 1 kg at 2.07 kg/s
+    p.step(k * sc.rates.bus_step_ns, burn);
+  }
+  EXPECT_DOUBLE_EQ(p.truth().propellant_kg, 0.0);
+  EXPECT_NEAR(p.truth().mass_kg, sc.vehicle.dry_mass_kg, 1e-9);
+  EXPECT_EQ(p.truth().thrust_N, 0.0);
+}
+
+TEST(PlantCoreTest, BadCommandsAreCountedAndThePreviousOneKept) {
+  const Scenario sc = base();
+  PlantCore p(Config{sc});
+  Command bad = hold(p, true, std::nan(""));
+  p.step(sc.rates.bus_step_ns, bad);
+  EXPECT_EQ(p.counters().rejected_commands, 1u);
+  EXPECT_EQ(p.truth().thrust_N, 0.0);  // the previous command: engine off
+  Command low = hold(p, true, 0.01);   // below throttle_min = 0.1
+  p.step(2 * sc.rates.bus_step_ns, low);
+  EXPECT_EQ(p.counters().throttle_limited, 1u);
+  EXPECT_NEAR(p.truth().thrust_N, 0.1 * sc.vehicle.max_thrust_N, 1e-9);
+}
+
+TEST(PlantCoreTest, TimeLimitEndsTheRunWithoutContact) {
+  Scenario sc = base();
+  sc.duration_ns = 1 * kNsPerS;
+  PlantCore p(Config{sc});
+  const Command off = hold(p, false, 0.0);
+  for (int k = 1; k <= 200; ++k) {
+    p.step(k * sc.rates.bus_step_ns, off);
+  }
+  ASSERT_TRUE(p.end().has_value());
+  EXPECT_EQ(p.end()->reason, EndReason::kTimeLimit);
+  EXPECT_NEAR(p.end()->altitude_m, 100e3, 1.0);
+}
+
+}  // namespace
+}  // namespace lunar::plant
