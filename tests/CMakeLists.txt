@@ -1,12 +1,19 @@
 include(GoogleTest)
 
+# Sanitizer settings of every test and of the processes the integration tests start.
+# new_delete_type_mismatch: libfastrtps 2.9 itself deletes DataReaderImpl through a base pointer
+# of another size (StatisticsReaderImpl); not our code, and harmless with the system allocator.
+set(LUNAR_TEST_ENV "ASAN_OPTIONS=new_delete_type_mismatch=0:detect_leaks=1:abort_on_error=0"
+                   "UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1")
+
 # lunar_add_test(NAME name SOURCES ... LIBS ... LABEL unit|integration)
 function(lunar_add_test)
   cmake_parse_arguments(ARG "" "NAME;LABEL" "SOURCES;LIBS" ${ARGN})
   add_executable(${ARG_NAME} ${ARG_SOURCES})
   target_link_libraries(${ARG_NAME} PRIVATE ${ARG_LIBS} GTest::gtest_main lunar_warnings)
   target_compile_definitions(${ARG_NAME} PRIVATE LUNAR_SOURCE_DIR="${LUNAR_SOURCE_DIR}")
-  gtest_discover_tests(${ARG_NAME} PROPERTIES LABELS ${ARG_LABEL} TIMEOUT 300 DISCOVERY_TIMEOUT 60)
+  gtest_discover_tests(${ARG_NAME} PROPERTIES LABELS ${ARG_LABEL} TIMEOUT 300 ENVIRONMENT "${LUNAR_TEST_ENV}"
+                       DISCOVERY_TIMEOUT 60)
 endfunction()
 
 lunar_add_test(NAME common_test LABEL unit
@@ -25,15 +32,16 @@ lunar_add_test(NAME dds_test LABEL unit SOURCES dds/dds_test.cpp LIBS lunar::dds
 add_test(NAME integration.bench_lockstep_deterministic
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/bench_lockstep_test.sh $<TARGET_FILE_DIR:lunar-bench>
           ${CMAKE_CURRENT_BINARY_DIR}/integration-lockstep)
-set_tests_properties(integration.bench_lockstep_deterministic PROPERTIES LABELS integration TIMEOUT 600)
+set_tests_properties(integration.bench_lockstep_deterministic PROPERTIES LABELS integration RESOURCE_LOCK dds_shm TIMEOUT 600 ENVIRONMENT "${LUNAR_TEST_ENV}")
 add_test(NAME integration.bench_failures
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/bench_failure_test.sh $<TARGET_FILE_DIR:lunar-bench>
           ${CMAKE_CURRENT_BINARY_DIR}/integration-failures)
-set_tests_properties(integration.bench_failures PROPERTIES LABELS integration TIMEOUT 300)
+set_tests_properties(integration.bench_failures PROPERTIES LABELS integration RESOURCE_LOCK dds_shm TIMEOUT 300 ENVIRONMENT "${LUNAR_TEST_ENV}")
 add_test(NAME integration.network_isolation
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/network_isolation_test.sh $<TARGET_FILE_DIR:lunar-bench>
           ${CMAKE_CURRENT_BINARY_DIR}/integration-network)
-set_tests_properties(integration.network_isolation PROPERTIES LABELS integration TIMEOUT 300 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
+set_tests_properties(integration.network_isolation PROPERTIES LABELS integration TIMEOUT 300 RUN_SERIAL TRUE SKIP_RETURN_CODE 77
+                      ENVIRONMENT "${LUNAR_TEST_ENV}")
 
 if(LUNAR_BUILD_BENCH)
   add_subdirectory(bench)

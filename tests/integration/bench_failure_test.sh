@@ -34,6 +34,7 @@ wait \$child
 SH
 chmod +x "$WORK/bin-kill/lunar-imu"
 sed 's/^duration_s: 20/duration_s: 600/' "$SC" > "$WORK/long.yaml"
+shm_before_kill=$(ls /dev/shm | sort)
 rc=0
 timeout 120 "$BIN/lunar-bench" run "$WORK/long.yaml" --quiet --domain "$(pick_domain 3)" --bin-dir "$WORK/bin-kill" \
   --out "$WORK/kill" --json "$WORK/kill.json" > "$WORK/kill.stdout" 2>&1 || rc=$?
@@ -42,7 +43,9 @@ cat "$WORK/kill.stdout"
 [ "$(json "$WORK/kill.json" "j['verdict']")" = failed ] || fail "killed service: verdict"
 json "$WORK/kill.json" "j['message']" | grep -q "lunar-imu" || fail "killed service not named: $(json "$WORK/kill.json" "j['message']")"
 assert_all_gone $(pids_of "$WORK/kill.json")
-pass "killed service named: $(json "$WORK/kill.json" "j['message']")"
+left=$(orphan_shm "$shm_before_kill")
+[ -z "$left" ] || fail "killed service: its shared memory was left behind: $left"
+pass "killed service named: $(json "$WORK/kill.json" "j['message']"); its shared memory removed"
 
 # A service that never shows up.
 mkdir -p "$WORK/bin-missing"
@@ -75,6 +78,6 @@ cat "$WORK/int.stdout"
 [ "$(json "$WORK/int.json" "sorted(p['exit_code'] for p in j['processes'])")" = "[0, 0, 0, 0]" ] || \
   fail "SIGINT: services did not stop cleanly: $(json "$WORK/int.json" "j['processes']")"
 assert_all_gone $(pids_of "$WORK/int.json")
-left=$(comm -13 <(echo "$shm_before") <(ls /dev/shm | sort) | grep -i fastrtps || true)
+left=$(orphan_shm "$shm_before")
 [ -z "$left" ] || fail "SIGINT: shared-memory segments left behind: $left"
 pass "SIGINT: run aborted, every service exited 0, no shared memory left"

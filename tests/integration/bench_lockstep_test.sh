@@ -50,7 +50,6 @@ timeout 120 "$BIN/lunar-bench" run "$SC" --inprocess --quiet --out "$WORK/inproc
   fail "lockstep end state $(json "$WORK/a.json" "j['end']") != in-process $(json "$WORK/inproc.json" "j['end']")"
 pass "same end state as the in-process run: $(json "$WORK/a.json" "j['end']")"
 
-shm_after=$(ls /dev/shm | sort)
-left=$(comm -13 <(echo "$shm_before") <(echo "$shm_after") | grep -i fastrtps || true)
+left=$(orphan_shm "$shm_before")
 [ -z "$left" ] || fail "shared-memory segments left behind: $left"
 pass "no shared memory left behind"

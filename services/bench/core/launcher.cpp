@@ -124,3 +124,70 @@ std::map<pid_t, int> stop_all(ProcessLauncher& launcher, const std::vector<pid_t
 }
 
 }  // namespace lunar::bench
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <set>
+
+namespace lunar::bench {
+
+std::vector<std::string> list_dds_shm(const std::string& dir) {
+  std::vector<std::string> out;
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator(dir, ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind("fastrtps_", 0) == 0 || name.rfind("sem.fastrtps_", 0) == 0) {
+      out.push_back(name);
+    }
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+std::vector<std::string> remove_orphan_dds_shm(const std::vector<std::string>& keep, const std::string& dir) {
+  const std::set<std::string> kept(keep.begin(), keep.end());
+  std::vector<std::string> candidates;
+  for (const auto& n : list_dds_shm(dir)) {
+    if (kept.count(n) == 0) {
+      candidates.push_back(n);
+    }
+  }
+  if (candidates.empty()) {
+    return {};
+  }
+  // Every file any live process has mapped or open is in use.
+  std::set<std::string> in_use;
+  std::error_code ec;
+  for (const auto& proc : std::filesystem::directory_iterator("/proc", ec)) {
+    const std::string pid = proc.path().filename().string();
+    if (pid.empty() || !std::all_of(pid.begin(), pid.end(), ::isdigit)) {
+      continue;
+    }
+    std::ifstream maps(proc.path() / "maps");
+    std::string line;
+    while (std::getline(maps, line)) {
+      const auto at = line.find(dir + "/");
+      if (at != std::string::npos) {
+        in_use.insert(line.substr(at + dir.size() + 1));
+      }
+    }
+    std::error_code ec2;
+    for (const auto& fd : std::filesystem::directory_iterator(proc.path() / "fd", ec2)) {
+      std::error_code ec3;
+      const auto target = std::filesystem::read_symlink(fd.path(), ec3).string();
+      if (!ec3 && target.rfind(dir + "/", 0) == 0) {
+        in_use.insert(target.substr(dir.size() + 1));
+      }
+    }
+  }
+  std::vector<std::string> removed;
+  for (const auto& n : candidates) {
+    if (in_use.count(n) == 0 && std::filesystem::remove(std::filesystem::path(dir) / n, ec)) {
+      removed.push_back(n);
+    }
+  }
+  return removed;
+}
+
+}  // namespace lunar::bench

@@ -154,6 +154,9 @@ int run_bench(const RunOptions& opts, ProcessLauncher& launcher) {
   dds::Reader<msg::TruthState> truth_r(participant, "lunar_telemetry_reader", &waker);
   dds::Reader<msg::GuidanceStatus> status_r(participant, "lunar_telemetry_reader", &waker);
 
+  // Shared memory present before the run is never ours to touch.
+  const std::vector<std::string> shm_before = list_dds_shm();
+
   // Start every service as its own process.
   const std::string bin_dir = opts.bin_dir;
   const std::vector<std::string> names = {"monitor", "plant", "imu", "guidance"};
@@ -176,6 +179,17 @@ int run_bench(const RunOptions& opts, ProcessLauncher& launcher) {
       summary.processes.push_back(rec);
     }
     summary.wall_time_s = wall_s(t0);
+    // A service killed by a signal cannot delete its shared-memory segments: remove what this
+    // run created and no live process uses any more.
+    bool killed = false;
+    for (const auto& [pid, code] : codes) {
+      killed = killed || code > 128;
+    }
+    if (killed) {
+      for (const auto& n : remove_orphan_dds_shm(shm_before)) {
+        spdlog::warn("removed shared memory /dev/shm/{} left by a killed service", n);
+      }
+    }
     // The monitor's digest of every sample of every writer.
     std::ifstream dj(fs::path(summary.out_dir) / "digest.json");
     if (dj) {

@@ -63,3 +63,14 @@ class FakeLauncher : public ProcessLauncher {
 std::map<pid_t, int> stop_all(ProcessLauncher& launcher, const std::vector<pid_t>& pids, double grace_s);
 
 }  // namespace lunar::bench
+
+namespace lunar::bench {
+
+/// Names of the Fast DDS shared-memory files in dir (fastrtps_* and sem.fastrtps_*).
+std::vector<std::string> list_dds_shm(const std::string& dir = "/dev/shm");
+
+/// Removes the Fast DDS shared-memory files of dir that are not in `keep` and that no live
+/// process maps (what a SIGKILLed participant leaves behind). Returns the names removed.
+std::vector<std::string> remove_orphan_dds_shm(const std::vector<std::string>& keep, const std::string& dir = "/dev/shm");
+
+}  // namespace lunar::bench
