@@ -17,7 +17,7 @@ pids_of() { json "$1" "' '.join(str(p['pid']) for p in j['processes'] if p['pid'
 # Fast DDS shared-memory files that no live process maps or holds open (left behind).
 orphan_shm() {
   local before=$1 n
-  for n in $(comm -13 <(echo "$before") <(ls /dev/shm | sort) | grep -i fastrtps || true); do
+  for n in $(comm -13 <(echo "$before") <(ls /dev/shm | sort) | grep -E "fastrtps|fast_datasharing" || true); do
     if ! grep -qs "/dev/shm/$n" /proc/[0-9]*/maps && ! ls -l /proc/[0-9]*/fd 2>/dev/null | grep -q "/dev/shm/$n"; then
       echo "$n"
     fi

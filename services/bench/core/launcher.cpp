@@ -137,7 +137,7 @@ std::vector<std::string> list_dds_shm(const std::string& dir) {
   std::error_code ec;
   for (const auto& e : std::filesystem::directory_iterator(dir, ec)) {
     const std::string name = e.path().filename().string();
-    if (name.rfind("fastrtps_", 0) == 0 || name.rfind("sem.fastrtps_", 0) == 0) {
+    if (name.rfind("fastrtps_", 0) == 0 || name.rfind("sem.fastrtps_", 0) == 0 || name.rfind("fast_datasharing_", 0) == 0) {
       out.push_back(name);
     }
   }

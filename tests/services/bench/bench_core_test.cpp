@@ -1,6 +1,10 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+
 #include "lunar/bench/inprocess.hpp"
 #include "lunar/bench/launcher.hpp"
 #include "lunar/bench/summary.hpp"
@@ -103,6 +107,27 @@ TEST(LauncherTest, PosixLauncherRunsAndReapsARealProcess) {
   } else {
     EXPECT_FALSE(err.empty());
   }
+}
+
+TEST(LauncherTest, OrphanSharedMemoryIsRemovedButNotWhatIsInUseOrWasThereBefore) {
+  const auto dir = std::filesystem::temp_directory_path() / ("lunar_shm_test_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const auto touch = [&](const std::string& n) { std::ofstream(dir / n) << "x"; };
+  touch("fastrtps_old");          // present before the run
+  const auto before = list_dds_shm(dir.string());
+  touch("fastrtps_orphan");       // left by a killed participant
+  touch("fast_datasharing_orphan");
+  touch("fastrtps_busy");         // held open by a live process (this one)
+  touch("unrelated_file");
+  std::ifstream busy(dir / "fastrtps_busy");
+  ASSERT_TRUE(busy.is_open());
+  auto removed = remove_orphan_dds_shm(before, dir.string());
+  std::sort(removed.begin(), removed.end());
+  EXPECT_EQ(removed, (std::vector<std::string>{"fast_datasharing_orphan", "fastrtps_orphan"}));
+  EXPECT_TRUE(std::filesystem::exists(dir / "fastrtps_old"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "fastrtps_busy"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "unrelated_file"));
+  std::filesystem::remove_all(dir);
 }
 
 TEST(InprocessTest, SameScenarioGivesTheSameEndStateBitForBit) {

@@ -66,7 +66,7 @@ std::map<pid_t, int> stop_all(ProcessLauncher& launcher, const std::vector<pid_t
 
 namespace lunar::bench {
 
-/// Names of the Fast DDS shared-memory files in dir (fastrtps_* and sem.fastrtps_*).
+/// Names of the Fast DDS shared-memory files in dir (fastrtps_*, sem.fastrtps_*, fast_datasharing_*).
 std::vector<std::string> list_dds_shm(const std::string& dir = "/dev/shm");
 
 /// Removes the Fast DDS shared-memory files of dir that are not in `keep` and that no live
