@@ -8,6 +8,8 @@
   (tests/integration/network_isolation_test.sh proves it).
   maxInitialPeersRange 32: a peer probes participant ids 0-31 on 127.0.0.1 (the default, 4, is fewer
   than the participants of one bench plus its tools).
+  Reliable writers send a heartbeat every 100 ms (default 3 s), so acknowledgements, and with them
+  a writer's flush at the end of a run, take at most that long.
 -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
@@ -73,6 +75,7 @@
         </resourceLimitsQos>
       </topic>
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+      <times><heartbeatPeriod><sec>0</sec><nanosec>100000000</nanosec></heartbeatPeriod></times>
     </data_writer>
     <data_reader profile_name="lunar_lockstep_reader">
       <qos>
@@ -114,6 +117,7 @@
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
       </qos>
       <topic><historyQos><kind>KEEP_LAST</kind><depth>32</depth></historyQos></topic>
+      <times><heartbeatPeriod><sec>0</sec><nanosec>100000000</nanosec></heartbeatPeriod></times>
     </data_writer>
     <data_reader profile_name="lunar_control_reader">
       <qos>
@@ -130,6 +134,7 @@
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
       </qos>
       <topic><historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos></topic>
+      <times><heartbeatPeriod><sec>0</sec><nanosec>100000000</nanosec></heartbeatPeriod></times>
     </data_writer>
     <data_reader profile_name="lunar_heartbeat_reader">
       <qos>

@@ -7,7 +7,9 @@
 
 namespace lunar::bench {
 
-double real_time_factor(const RunSummary& s) { return s.wall_time_s > 0.0 ? s.sim_time_s / s.wall_time_s : 0.0; }
+double real_time_factor(const RunSummary& s) {
+  return s.run_wall_time_s > 0.0 ? s.sim_time_s / s.run_wall_time_s : 0.0;
+}
 
 void judge_run(RunSummary& s, const Scenario& sc) {
   if (s.verdict == Verdict::kFailed || s.verdict == Verdict::kAborted) {
@@ -52,6 +54,7 @@ nlohmann::json to_json(const RunSummary& s) {
   }
   j["sim_time_s"] = s.sim_time_s;
   j["wall_time_s"] = s.wall_time_s;
+  j["run_wall_time_s"] = s.run_wall_time_s;
   j["real_time_factor"] = real_time_factor(s);
   j["steps"] = s.steps;
   j["overruns"] = s.overruns;
@@ -90,6 +93,7 @@ nlohmann::json to_json(const RunSummary& s) {
   j["propellant_exhausted"] = s.touchdown ? s.touchdown->propellant_exhausted : false;
   j["digest"] = s.digest;
   j["samples"] = s.samples;
+  j["gaps"] = s.gaps;
   j["message"] = s.message;
   j["out_dir"] = s.out_dir;
   return j;
@@ -104,8 +108,8 @@ std::string human_summary(const RunSummary& s) {
     os << ": " << s.message;
   }
   os << "\n";
-  os << "sim " << s.sim_time_s << " s in " << s.wall_time_s << " s wall (real-time factor "
-     << real_time_factor(s) << "), " << s.steps << " steps\n";
+  os << "sim " << s.sim_time_s << " s in " << s.run_wall_time_s << " s wall (real-time factor "
+     << real_time_factor(s) << "), " << s.steps << " steps; " << s.wall_time_s << " s with start-up and shut-down\n";
   if (s.touchdown && s.touchdown->reason == EndReason::kContact) {
     const Touchdown& t = *s.touchdown;
     os << "touchdown at t = " << t.time_s << " s: vertical " << t.vertical_speed_mps << " m/s, horizontal "

@@ -116,6 +116,7 @@ int run_inprocess_mode(const RunOptions& opts, const Scenario& sc, RunSummary& s
       &ctx, 2000);
   progress.end();
   s.wall_time_s = wall_s(t0);
+  s.run_wall_time_s = s.wall_time_s;
   s.sim_time_s = r.sim_time_s;
   s.steps = r.steps;
   s.touchdown = r.touchdown;
@@ -197,9 +198,14 @@ int run_bench(const RunOptions& opts, ProcessLauncher& launcher) {
         const auto j = nlohmann::json::parse(dj);
         summary.digest = j.value("digest", "");
         summary.samples = j.value("samples", 0ULL);
+        summary.gaps = j.value("gaps", 0ULL);
       } catch (const std::exception&) {
         summary.message += " (digest.json unreadable)";
       }
+    }
+    if (v != Verdict::kFailed && !opts.realtime && summary.gaps > 0) {
+      v = Verdict::kFailed;  // lockstep loses nothing: a gap is a fault of the bench
+      summary.message = "the monitor found " + std::to_string(summary.gaps) + " samples missing (see digest.json)";
     }
     summary.verdict = v;
     judge_run(summary, sc);
@@ -363,7 +369,8 @@ int run_bench(const RunOptions& opts, ProcessLauncher& launcher) {
     }
   }
   progress.end();
-  s.sim_time_s = td ? ns_to_s(last_truth.header().sim_time_ns()) : ns_to_s(last_truth.header().sim_time_ns());
+  s.run_wall_time_s = wall_s(run_t0);
+  s.sim_time_s = ns_to_s(last_truth.header().sim_time_ns());
   auto plant_hb = last_hb.find("plant");
   // Steps and overruns: the plant's final heartbeat is the authority; wait for it briefly.
   msg::BenchControl stop;

@@ -178,6 +178,7 @@ int run_monitor_node(const dds::ServiceOptions& opts) {
   j["digest"] = tracker.combined_digest();
   j["samples"] = tracker.total_samples();
   j["gaps"] = tracker.total_gaps();
+  j["mode"] = opts.realtime ? "realtime" : "lockstep";
   j["stale_heartbeat_events"] = stale_events;
   j["recorded_messages"] = mcap.messages_written();
   nlohmann::json streams = nlohmann::json::object();
@@ -190,7 +191,9 @@ int run_monitor_node(const dds::ServiceOptions& opts) {
   spdlog::info("monitor stopped: {} samples in {} streams, {} gaps, digest {}", tracker.total_samples(),
                tracker.streams().size(), tracker.total_gaps(), tracker.combined_digest());
   (void)sc;
-  return tracker.total_gaps() == 0 ? kExitOk : kExitServiceFailed;
+  // Gaps are reported (digest.json, the log); the bench judges them: a fault in lockstep, a fact
+  // of best-effort transport in real time.
+  return kExitOk;
 }
 
 }  // namespace lunar::monitor

@@ -19,7 +19,8 @@ TEST(SummaryTest, JsonHasTheStableSchema) {
   s.mode = "lockstep";
   s.processes = {{"plant", 42, 0}, {"imu", 43, std::nullopt}};
   s.sim_time_s = 10.0;
-  s.wall_time_s = 2.0;
+  s.wall_time_s = 3.0;
+  s.run_wall_time_s = 2.0;
   s.steps = 2000;
   Touchdown td;
   td.vertical_speed_mps = 0.5;

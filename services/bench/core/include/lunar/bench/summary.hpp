@@ -28,7 +28,8 @@ struct RunSummary {
   int domain_id = 0;
   std::vector<ProcessRecord> processes;
   double sim_time_s = 0.0;
-  double wall_time_s = 0.0;
+  double wall_time_s = 0.0;      ///< the whole run: start-up, discovery, run, shut-down
+  double run_wall_time_s = 0.0;  ///< from START to the end of the run: what the real-time factor uses
   std::uint64_t steps = 0;
   std::uint64_t overruns = 0;
   Verdict verdict = Verdict::kFailed;
@@ -36,11 +37,12 @@ struct RunSummary {
   std::optional<Touchdown> touchdown;
   std::string digest;           ///< combined digest of every recorded stream ("" without monitor)
   std::uint64_t samples = 0;    ///< samples recorded by the monitor
+  std::uint64_t gaps = 0;       ///< samples the monitor found missing (header.seq gaps)
   std::string message;          ///< one line for people: what happened
   std::string out_dir;
 };
 
-/// Real-time factor: simulated seconds per wall second (0 when no wall time elapsed).
+/// Real-time factor: simulated seconds per wall second of the run phase (0 when none elapsed).
 double real_time_factor(const RunSummary& s);
 
 /// Fills verdict and limits from the touchdown (or its absence) unless the verdict is already
