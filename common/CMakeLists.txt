@@ -10,3 +10,4 @@ target_link_libraries(lunar_common PUBLIC Eigen3::Eigen PRIVATE yaml-cpp spdlog:
 add_library(lunar::common ALIAS lunar_common)
 
 add_subdirectory(dds)
+add_subdirectory(descent)

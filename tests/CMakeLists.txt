@@ -19,6 +19,12 @@ endfunction()
 lunar_add_test(NAME common_test LABEL unit
   SOURCES common/scenario_test.cpp common/geometry_test.cpp common/mcap_writer_test.cpp common/outcome_test.cpp
   LIBS lunar::common)
+lunar_add_test(NAME descent_test LABEL unit SOURCES common/descent/descent_test.cpp LIBS lunar::descent)
+# GCC 12 reports a false maybe-uninitialized inside Odeint's fehlberg78 copy constructor (system header).
+target_compile_options(descent_test PRIVATE -Wno-maybe-uninitialized)
+add_test(NAME integration.lunar_traj_cli
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/lunar_traj_cli_test.sh $<TARGET_FILE_DIR:lunar-traj>)
+set_tests_properties(integration.lunar_traj_cli PROPERTIES LABELS integration TIMEOUT 120 ENVIRONMENT "${LUNAR_TEST_ENV}")
 lunar_add_test(NAME plant_core_test LABEL unit SOURCES services/plant/plant_core_test.cpp LIBS lunar_plant_core)
 lunar_add_test(NAME imu_core_test LABEL unit SOURCES services/imu/imu_core_test.cpp LIBS lunar_imu_core lunar_plant_core)
 lunar_add_test(NAME guidance_core_test LABEL unit SOURCES services/guidance/guidance_core_test.cpp

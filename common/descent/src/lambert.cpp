@@ -1,0 +1,106 @@
+#include <boost/math/policies/policy.hpp>
+#include <boost/math/quadrature/tanh_sinh.hpp>
+#include <boost/math/special_functions/lambert_w.hpp>
+#include <boost/math/tools/roots.hpp>
+
+#include <cmath>
+
+#include "lunar/descent/descent.hpp"
+
+namespace lunar::descent {
+namespace {
+
+// Errors are returned, never thrown: the guidance loop calls this.
+using NoThrow = boost::math::policies::policy<boost::math::policies::domain_error<boost::math::policies::ignore_error>,
+                                               boost::math::policies::overflow_error<boost::math::policies::ignore_error>,
+                                               boost::math::policies::evaluation_error<boost::math::policies::ignore_error>>;
+
+boost::math::quadrature::tanh_sinh<double>& integrator() {
+  static thread_local boost::math::quadrature::tanh_sinh<double> q;  // Boost 1.74: integrate() is not const
+  return q;
+}
+
+}  // namespace
+
+LambertSolution::LambertSolution(const Params& p) : p_(p), v0_(p.u0_mps * p.u0_mps / (p.g_mps2 * p.radius_m)) {
+  validate(p);
+  alpha_max_ = p.alpha0_rad;
+  if (v0_ > 1.0) {
+    // The start lies on W-1: alpha rises until v = 1 (z = -1/e), where log(-z) = -1.
+    auto f = [&](double a) { return log_minus_z(a) + 1.0; };
+    boost::math::tools::eps_tolerance<double> tol(52);
+    std::uintmax_t iters = 200;
+    const double hi = std::numbers::pi - 1e-9;
+    if (f(hi) > 0.0) {
+      const auto r = boost::math::tools::toms748_solve(f, p.alpha0_rad, hi, tol, iters, NoThrow());
+      alpha_max_ = 0.5 * (r.first + r.second);
+    }
+  }
+}
+
+double LambertSolution::log_minus_z(double a) const noexcept {
+  // z = -v0 e^-v0 (sin a0 / sin a)^2 (tan(a/2) / tan(a0/2))^(2 rho)  (ERRATA: corrected Eq. (14))
+  return std::log(v0_) - v0_ + 2.0 * std::log(std::sin(p_.alpha0_rad) / std::sin(a)) +
+         2.0 * p_.rho() * std::log(std::tan(0.5 * a) / std::tan(0.5 * p_.alpha0_rad));
+}
+
+double LambertSolution::v_of(double a, bool lower_branch) const noexcept {
+  const double lz = log_minus_z(a);
+  if (lz >= -1.0) {
+    return 1.0;  // at (or numerically past) the turning point
+  }
+  const double z = -std::exp(lz);
+  return lower_branch ? -boost::math::lambert_wm1(z, NoThrow()) : -boost::math::lambert_w0(z, NoThrow());
+}
+
+double LambertSolution::speed(double a) const noexcept {
+  if (a <= 0.0) {
+    return 0.0;
+  }
+  return std::sqrt(p_.g_mps2 * p_.radius_m * v_of(a, false));
+}
+
+Point LambertSolution::at(double alpha) const noexcept {
+  if (alpha >= p_.alpha0_rad) {
+    return Point{alpha, 0.0, p_.u0_mps, p_.y0_m, 0.0, 0.0};  // the start (on W-1 when v0 > 1)
+  }
+  const double g = p_.g_mps2;
+  const double R = p_.radius_m;
+  auto& q = integrator();
+  const double tol = 1e-13;
+  double t = 0.0;
+  double loss = 0.0;
+  double s = 0.0;  // path length along the surface (y << R)
+  // One monotone segment of alpha: |dt/dalpha| = u / (g |v - 1| sin a).
+  const auto segment = [&](double lo, double hi, bool lower_branch) {
+    if (hi <= lo) {
+      return;
+    }
+    const auto dt = [&](double a) {
+      if (a <= 0.0) {
+        return 0.0;  // the alpha -> 0 endpoint: integrable
+      }
+      const double v = v_of(a, lower_branch);
+      const double u = std::sqrt(g * R * v);
+      const double d = std::fabs(v - 1.0);
+      return d > 0.0 ? u / (g * d * std::sin(a)) : 0.0;
+    };
+    t += q.integrate(dt, lo, hi, tol);
+    loss += q.integrate([&](double a) { return std::sqrt(g * R * v_of(a, lower_branch)) * std::cos(a) * dt(a); }, lo, hi, tol);
+    s += q.integrate([&](double a) { return std::sqrt(g * R * v_of(a, lower_branch)) * std::sin(a) * dt(a); }, lo, hi, tol);
+  };
+  if (v0_ > 1.0) {
+    segment(p_.alpha0_rad, alpha_max_, true);  // rising on W-1 to the turning point
+  }
+  segment(std::max(alpha, 0.0), alpha_max_, false);  // descending on W0
+  Point pt;
+  pt.alpha_rad = alpha;
+  pt.t_s = t;
+  pt.u_mps = speed(alpha);
+  pt.y_m = p_.y0_m - loss;
+  pt.x_m = s * std::cos(p_.psi_rad);
+  pt.c_m = s * std::sin(p_.psi_rad);
+  return pt;
+}
+
+}  // namespace lunar::descent

@@ -1,0 +1,30 @@
+#!/usr/bin/env bash
+# lunar-traj solve/compare: exact columns, one row per alpha plus the limit row, the four methods,
+# JSON output, and bad options rejected with exit 2 and one line naming the option and range.
+set -euo pipefail
+BIN=$1
+fail() { echo "FAIL: $*" >&2; exit 1; }
+for m in numerical lambert conventional advanced; do
+  out=$("$BIN/lunar-traj" solve --method "$m")
+  [ "$(echo "$out" | head -1)" = "alpha_deg,t_s,u_mps,y_m,x_m,c_m" ] || fail "$m: header"
+  [ "$(echo "$out" | wc -l)" = 92 ] || fail "$m: $(echo "$out" | wc -l) lines, expected header + 90 + limit"
+  [ "$(echo "$out" | sed -n 2p | cut -d, -f1)" = 90 ] || fail "$m: first row"
+  [ "$(echo "$out" | tail -1 | cut -d, -f1)" = 0 ] || fail "$m: limit row"
+  echo "$out" | tail -1 | python3 -c "import sys; r=[float(v) for v in sys.stdin.read().split(',')]; assert all(v == v for v in r) and r[1] > 0 and r[2] < 1, r" \
+    || fail "$m: limit row not finite"
+  echo "ok $m: end $(echo "$out" | tail -1)"
+done
+"$BIN/lunar-traj" solve --method advanced --tau 2 --format json | python3 -c "import json,sys; j=json.load(sys.stdin); assert len(j) == 91 and set(j[0]) == {'alpha_deg','t_s','u_mps','y_m','x_m','c_m'}" \
+  || fail "json output"
+"$BIN/lunar-traj" compare --alpha-step-deg 10 | grep -q "^numerical," || fail "compare: no end-state table"
+for bad in "solve --N 1.5" "solve --N 1.623" "solve --alpha0-deg 0" "solve --alpha0-deg 180" "solve --alpha-step-deg 0" \
+           "solve --alpha-step-deg -1" "solve --method fancy" "solve --N abc"; do
+  rc=0
+  msg=$("$BIN/lunar-traj" $bad 2>&1 >/dev/null) || rc=$?
+  [ "$rc" = 2 ] || fail "'$bad': exit $rc"
+  [ "$(echo "$msg" | wc -l)" = 1 ] || fail "'$bad': more than one line: $msg"
+  opt=$(echo "$bad" | awk '{print $2}')
+  echo "$msg" | grep -q -- "$opt" || fail "'$bad': message does not name $opt: $msg"
+  echo "ok '$bad': $msg"
+done
+echo "PASS: lunar-traj CLI"
