@@ -119,8 +119,10 @@ std::vector<Point> solve(Method m, const Params& p, const Options& o, const std:
     }
     case Method::kLambert: {
       const lunar::descent::LambertSolution s(p);
-      for (double a : alphas) rows.push_back(s.at(a));
-      rows.push_back(s.at(0.0));
+      std::vector<double> all = alphas;
+      all.push_back(0.0);
+      rows.resize(all.size());
+      s.trajectory(all, rows);
       break;
     }
     case Method::kConventional:

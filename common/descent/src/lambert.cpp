@@ -1,4 +1,5 @@
 #include <boost/math/policies/policy.hpp>
+#include <boost/math/quadrature/gauss_kronrod.hpp>
 #include <boost/math/quadrature/tanh_sinh.hpp>
 #include <boost/math/special_functions/lambert_w.hpp>
 #include <boost/math/tools/roots.hpp>
@@ -60,47 +61,84 @@ double LambertSolution::speed(double a) const noexcept {
   return std::sqrt(p_.g_mps2 * p_.radius_m * v_of(a, false));
 }
 
+LambertSolution::Integrals LambertSolution::segment(double lo, double hi, bool lower_branch) const noexcept {
+  Integrals r;
+  if (hi <= lo) {
+    return r;
+  }
+  const double g = p_.g_mps2;
+  const double R = p_.radius_m;
+  // |dt/dalpha| = u / (g |v - 1| sin a); singular (integrably) at the turning point and at 0.
+  const auto dt = [&](double a) {
+    if (a <= 0.0) {
+      return 0.0;
+    }
+    const double v = v_of(a, lower_branch);
+    const double d = std::fabs(v - 1.0);
+    return d > 0.0 ? std::sqrt(g * R * v) / (g * d * std::sin(a)) : 0.0;
+  };
+  const auto ft = [&](double a) { return dt(a); };
+  const auto fl = [&](double a) { return a > 0.0 ? std::sqrt(g * R * v_of(a, lower_branch)) * std::cos(a) * dt(a) : 0.0; };
+  const auto fs = [&](double a) { return a > 0.0 ? std::sqrt(g * R * v_of(a, lower_branch)) * std::sin(a) * dt(a) : 0.0; };
+  const bool singular_end = lo <= 0.0 || hi >= alpha_max_ * (1.0 - 1e-12) || lower_branch;
+  if (singular_end) {
+    auto& q = integrator();
+    r.t = q.integrate(ft, lo, hi, 1e-12);
+    r.loss = q.integrate(fl, lo, hi, 1e-12);
+    r.s = q.integrate(fs, lo, hi, 1e-12);
+  } else {
+    using GK = boost::math::quadrature::gauss_kronrod<double, 21>;
+    r.t = GK::integrate(ft, lo, hi, 10, 1e-12);
+    r.loss = GK::integrate(fl, lo, hi, 10, 1e-12);
+    r.s = GK::integrate(fs, lo, hi, 10, 1e-12);
+  }
+  return r;
+}
+
+Point LambertSolution::make_point(double alpha, const Integrals& acc) const noexcept {
+  Point pt;
+  pt.alpha_rad = alpha;
+  pt.t_s = acc.t;
+  pt.u_mps = speed(alpha);
+  pt.y_m = p_.y0_m - acc.loss;
+  pt.x_m = acc.s * std::cos(p_.psi_rad);
+  pt.c_m = acc.s * std::sin(p_.psi_rad);
+  return pt;
+}
+
 Point LambertSolution::at(double alpha) const noexcept {
   if (alpha >= p_.alpha0_rad) {
     return Point{alpha, 0.0, p_.u0_mps, p_.y0_m, 0.0, 0.0};  // the start (on W-1 when v0 > 1)
   }
-  const double g = p_.g_mps2;
-  const double R = p_.radius_m;
-  auto& q = integrator();
-  const double tol = 1e-13;
-  double t = 0.0;
-  double loss = 0.0;
-  double s = 0.0;  // path length along the surface (y << R)
-  // One monotone segment of alpha: |dt/dalpha| = u / (g |v - 1| sin a).
-  const auto segment = [&](double lo, double hi, bool lower_branch) {
-    if (hi <= lo) {
-      return;
-    }
-    const auto dt = [&](double a) {
-      if (a <= 0.0) {
-        return 0.0;  // the alpha -> 0 endpoint: integrable
+  Integrals acc = v0_ > 1.0 ? segment(p_.alpha0_rad, alpha_max_, true) : Integrals{};  // rising on W-1
+  const Integrals down = segment(std::max(alpha, 0.0), alpha_max_, false);          // descending on W0
+  acc.t += down.t;
+  acc.loss += down.loss;
+  acc.s += down.s;
+  return make_point(alpha, acc);
+}
+
+void LambertSolution::trajectory(std::span<const double> alphas, std::span<Point> out) const noexcept {
+  // Cumulative: each sample adds the segment from the previous one (alphas descending).
+  Integrals acc = v0_ > 1.0 ? segment(p_.alpha0_rad, alpha_max_, true) : Integrals{};
+  double prev = alpha_max_;
+  const std::size_t n = std::min(alphas.size(), out.size());
+  for (std::size_t i = 0; i < n; ++i) {
+    const double a = std::max(alphas[i], 0.0);
+    if (a >= p_.alpha0_rad && (v0_ <= 1.0 || i == 0)) {
+      out[i] = Point{a, 0.0, p_.u0_mps, p_.y0_m, 0.0, 0.0};
+      if (v0_ <= 1.0) {
+        prev = p_.alpha0_rad;
       }
-      const double v = v_of(a, lower_branch);
-      const double u = std::sqrt(g * R * v);
-      const double d = std::fabs(v - 1.0);
-      return d > 0.0 ? u / (g * d * std::sin(a)) : 0.0;
-    };
-    t += q.integrate(dt, lo, hi, tol);
-    loss += q.integrate([&](double a) { return std::sqrt(g * R * v_of(a, lower_branch)) * std::cos(a) * dt(a); }, lo, hi, tol);
-    s += q.integrate([&](double a) { return std::sqrt(g * R * v_of(a, lower_branch)) * std::sin(a) * dt(a); }, lo, hi, tol);
-  };
-  if (v0_ > 1.0) {
-    segment(p_.alpha0_rad, alpha_max_, true);  // rising on W-1 to the turning point
+      continue;
+    }
+    const Integrals d = segment(a, prev, false);
+    acc.t += d.t;
+    acc.loss += d.loss;
+    acc.s += d.s;
+    prev = a;
+    out[i] = make_point(a, acc);
   }
-  segment(std::max(alpha, 0.0), alpha_max_, false);  // descending on W0
-  Point pt;
-  pt.alpha_rad = alpha;
-  pt.t_s = t;
-  pt.u_mps = speed(alpha);
-  pt.y_m = p_.y0_m - loss;
-  pt.x_m = s * std::cos(p_.psi_rad);
-  pt.c_m = s * std::sin(p_.psi_rad);
-  return pt;
 }
 
 }  // namespace lunar::descent

@@ -1,6 +1,7 @@
 #include <boost/math/quadrature/tanh_sinh.hpp>
 
 #include <cmath>
+#include <limits>
 
 #include "lunar/descent/descent.hpp"
 
@@ -18,13 +19,8 @@ double binom(int n, int k) {
   return c;
 }
 
-/// (1 - r^e) / e, accurate for r near 1; r = 0 gives 1/e.
-double one_minus_pow_over(double r, double e) noexcept {
-  if (r <= 0.0) {
-    return 1.0 / e;
-  }
-  return -std::expm1(e * std::log(r)) / e;
-}
+/// (1 - r^e) / e from lr = log(r), accurate for r near 1; r = 0 (lr = -inf) gives 1/e.
+double one_minus_pow_over(double lr, double e) noexcept { return -std::expm1(e * lr) / e; }
 
 boost::math::quadrature::tanh_sinh<double>& integrator() {
   static thread_local boost::math::quadrature::tanh_sinh<double> q;  // Boost 1.74: integrate() is not const
@@ -66,20 +62,21 @@ Point TauSolution::at(double alpha) const noexcept {
   const int n = static_cast<int>(std::lround(tau_));
   const double w = alpha > 0.0 ? std::tan(0.5 * alpha) : 0.0;
   const double r = w / w0_;
+  const double lr = alpha > 0.0 ? std::log(r) : -std::numeric_limits<double>::infinity();
   Point pt;
   pt.alpha_rad = alpha;
-  pt.u_mps = alpha > 0.0 ? p_.u0_mps * std::pow((1.0 + w * w) / (1.0 + w0_ * w0_), tau_) * std::pow(r, m_) : 0.0;
+  pt.u_mps = alpha > 0.0 ? p_.u0_mps * std::pow((1.0 + w * w) / (1.0 + w0_ * w0_), tau_) * std::exp(m_ * lr) : 0.0;
   double st = 0.0;
   for (int j = 0; j <= n; ++j) {
-    st += ct_[j] * one_minus_pow_over(r, m_ + 2.0 * j);
+    st += ct_[j] * one_minus_pow_over(lr, m_ + 2.0 * j);
   }
   double sx = 0.0;
   for (int j = 0; j <= 2 * n - 1; ++j) {
-    sx += cx_[j] * one_minus_pow_over(r, 2.0 * m_ + 2.0 * j + 1.0);
+    sx += cx_[j] * one_minus_pow_over(lr, 2.0 * m_ + 2.0 * j + 1.0);
   }
   double sl = 0.0;
   for (int j = 0; j <= 2 * n; ++j) {
-    sl += cl_[j] * one_minus_pow_over(r, 2.0 * m_ + 2.0 * j);
+    sl += cl_[j] * one_minus_pow_over(lr, 2.0 * m_ + 2.0 * j);
   }
   pt.t_s = kt_ * st;
   pt.x_m = kx_ * std::cos(p_.psi_rad) * sx;

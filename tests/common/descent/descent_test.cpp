@@ -147,6 +147,20 @@ struct Sec4 {
   }
 };
 
+TEST(DescentLambertTest, CumulativeTrajectoryEqualsPointByPointEvaluation) {
+  for (double u0 : {1600.0, 1688.0}) {
+    Params p;
+    p.u0_mps = u0;
+    const LambertSolution s(p);
+    const std::vector<double> alphas = {90 * kDeg, 70 * kDeg, 30 * kDeg, 5 * kDeg, 0.0};
+    std::vector<Point> out(alphas.size());
+    s.trajectory(alphas, out);
+    for (std::size_t i = 0; i < alphas.size(); ++i) {
+      expect_close(out[i], s.at(alphas[i]), 1e-8, p, "lambert cumulative");  // two quadratures at 1e-12 each
+    }
+  }
+}
+
 TEST(DescentLambertTest, QuadratureMatchesIntegrationOfSection4WithoutATurn) {
   Params p;
   p.u0_mps = 1600.0;  // v0 = 0.91: alpha falls from the start

@@ -97,8 +97,17 @@ class LambertSolution {
   double speed(double alpha_rad) const noexcept;
   /// Highest pitch angle reached when v0 = u0^2 / (g R) > 1 (the start lies on W-1), else alpha0.
   double alpha_max() const { return alpha_max_; }
+  /// States at every alpha of a descending list, by cumulative quadrature (one pass).
+  void trajectory(std::span<const double> alphas, std::span<Point> out) const noexcept;
 
  private:
+  struct Integrals {
+    double t = 0.0;
+    double loss = 0.0;
+    double s = 0.0;
+  };
+  Integrals segment(double lo, double hi, bool lower_branch) const noexcept;
+  Point make_point(double alpha, const Integrals& acc) const noexcept;
   double log_minus_z(double alpha) const noexcept;
   double v_of(double alpha, bool lower_branch) const noexcept;
   Params p_;
