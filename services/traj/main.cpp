@@ -11,6 +11,7 @@
 
 #include "lunar/common/errors.hpp"
 #include "lunar/descent/descent.hpp"
+#include "lunar/descent/targeting.hpp"
 
 namespace {
 
@@ -183,6 +184,71 @@ void compare(const Params& p, const Options& o) {
   }
 }
 
+struct TargetOptions {
+  double altitude_m = 0.0;
+  double speed_mps = 0.0;
+  double alpha_deg = 0.0;
+  double range_m = 0.0;
+  double crossrange_m = 0.0;
+  double n_min = 0.5;
+  double n_max = 4.0;
+  double gate_altitude_m = 2000.0;
+  double gate_speed_mps = 50.0;
+  std::string format = "text";
+};
+
+int run_target(const TargetOptions& t) {
+  if (!(t.altitude_m > 0.0) || !std::isfinite(t.altitude_m)) bad("--altitude-m", num(t.altitude_m), "must be > 0");
+  if (!(t.speed_mps > 0.0) || !std::isfinite(t.speed_mps)) bad("--speed-mps", num(t.speed_mps), "must be > 0");
+  if (!(t.alpha_deg > 0.0 && t.alpha_deg < 180.0)) bad("--alpha-deg", num(t.alpha_deg), "must be in (0, 180)");
+  if (!(t.range_m > 0.0) || !std::isfinite(t.range_m)) bad("--range-m", num(t.range_m), "must be > 0");
+  if (!std::isfinite(t.crossrange_m) || std::fabs(t.crossrange_m) >= t.range_m) {
+    bad("--crossrange-m", num(t.crossrange_m), "must be finite and smaller than --range-m in magnitude");
+  }
+  if (!(t.n_min > 0.0)) bad("--N-min", num(t.n_min), "must be > 0");
+  if (!(t.n_max > t.n_min)) bad("--N-max", num(t.n_max), "must be > --N-min (" + num(t.n_min) + ")");
+  if (!(t.gate_altitude_m > 0.0 && t.gate_altitude_m < t.altitude_m)) {
+    bad("--gate-altitude-m", num(t.gate_altitude_m), "must be in (0, --altitude-m)");
+  }
+  if (!(t.gate_speed_mps > 0.0 && t.gate_speed_mps < t.speed_mps)) {
+    bad("--gate-speed-mps", num(t.gate_speed_mps), "must be in (0, --speed-mps)");
+  }
+  if (t.format != "text" && t.format != "json") bad("--format", t.format, "must be text or json");
+  lunar::descent::TargetingInput in;
+  in.altitude_m = t.altitude_m;
+  in.speed_mps = t.speed_mps;
+  in.alpha_rad = t.alpha_deg * kDeg;
+  in.range_m = t.range_m;
+  in.crossrange_m = t.crossrange_m;
+  in.N_min_mps2 = t.n_min;
+  in.N_max_mps2 = t.n_max;
+  lunar::descent::TargetingConfig cfg;
+  cfg.gate_altitude_m = t.gate_altitude_m;
+  cfg.gate_speed_mps = t.gate_speed_mps;
+  const auto r = lunar::descent::target(in, cfg);
+  if (t.format == "json") {
+    std::cout << nlohmann::json{{"verdict", lunar::descent::verdict_name(r.verdict)}, {"reason", r.reason},
+                                {"N_mps2", r.N_mps2}, {"psi_deg", r.psi_rad / kDeg}, {"burn_range_m", r.burn_range_m},
+                                {"wait_range_m", r.wait_range_m}, {"gate_altitude_m", r.gate_altitude_m},
+                                {"gate_alpha_deg", r.gate_alpha_rad / kDeg}, {"time_to_gate_s", r.time_to_gate_s},
+                                {"tau_effective", r.tau_effective}, {"numerical_evaluations", r.numerical_evaluations}}
+                     .dump(2)
+              << "\n";
+  } else {
+    std::printf("verdict: %s (%s)\n", lunar::descent::verdict_name(r.verdict), r.reason);
+    if (r.verdict != lunar::descent::TargetingVerdict::kUnreachable) {
+      std::printf("N = %.6f m/s^2, psi = %.4f deg, burn downrange %.1f m in %.1f s, gate altitude %.1f m at alpha %.2f deg\n",
+                  r.N_mps2, r.psi_rad / kDeg, r.burn_range_m, r.time_to_gate_s, r.gate_altitude_m, r.gate_alpha_rad / kDeg);
+      if (r.verdict == lunar::descent::TargetingVerdict::kWait) {
+        std::printf("coast %.1f m before ignition\n", r.wait_range_m);
+      }
+      std::printf("effective tau of the trajectory space: %.3f; %d numerical predictions\n", r.tau_effective,
+                  r.numerical_evaluations);
+    }
+  }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -193,6 +259,18 @@ int main(int argc, char** argv) {
   add_common(solve_cmd, o, true);
   auto* compare_cmd = app.add_subcommand("compare", "the four solutions side by side, and their differences to numerical");
   add_common(compare_cmd, o, false);
+  TargetOptions t;
+  auto* target_cmd = app.add_subcommand("target", "choose N and the ignition point to reach the gate over the site");
+  target_cmd->add_option("--altitude-m", t.altitude_m, "current altitude [m]")->required();
+  target_cmd->add_option("--speed-mps", t.speed_mps, "current speed [m/s]")->required();
+  target_cmd->add_option("--alpha-deg", t.alpha_deg, "current velocity pitch angle [deg]")->required();
+  target_cmd->add_option("--range-m", t.range_m, "downrange to the site [m]")->required();
+  target_cmd->add_option("--crossrange-m", t.crossrange_m, "cross range to the site [m]");
+  target_cmd->add_option("--N-min", t.n_min, "lowest thrust/mass of the engine now [m/s^2]");
+  target_cmd->add_option("--N-max", t.n_max, "highest thrust/mass of the engine now [m/s^2]");
+  target_cmd->add_option("--gate-altitude-m", t.gate_altitude_m, "terminal gate altitude [m]");
+  target_cmd->add_option("--gate-speed-mps", t.gate_speed_mps, "terminal gate speed [m/s]");
+  target_cmd->add_option("--format", t.format, "text | json");
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -200,6 +278,9 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     std::cerr << "lunar-traj: " << e.what() << "\n";
     return lunar::kExitBadInput;
+  }
+  if (target_cmd->parsed()) {
+    return run_target(t);
   }
   const Params p = to_params(o);
   if (solve_cmd->parsed()) {

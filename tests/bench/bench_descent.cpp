@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "lunar/descent/descent.hpp"
+#include "lunar/descent/targeting.hpp"
 
 namespace {
 
@@ -80,6 +81,18 @@ int main(int argc, char** argv) {
   j["ratio_numerical_over_advanced_trajectory_90"] = num_traj / traj["advanced_tau2"].get<double>();
   j["ratio_numerical_over_lambert_end_state"] = num_end / end["lambert"].get<double>();
   j["target_end_state_ratio_min"] = 300;
+  // One targeting decision over the 50 x 20 candidate matrix (100 km, circular speed, 500 km out).
+  TargetingInput tin;
+  tin.range_m = 500e3;
+  TargetingConfig tcfg;
+  tcfg.n_thrust = 50;
+  tcfg.n_pitch = 20;
+  TargetingResult tr;
+  j["targeting_decision_s"] = median_time([&] { tr = target(tin, tcfg); g_sink = tr.N_mps2; }, reps);
+  j["targeting_matrix"] = "50 N x 20 final pitch";
+  j["targeting_numerical_evaluations"] = tr.numerical_evaluations;
+  j["targeting_verdict"] = verdict_name(tr.verdict);
+  j["target_targeting_decision_max_s"] = 1e-3;
   std::cout << j.dump(2) << "\n";
   return 0;
 }

@@ -27,4 +27,16 @@ for bad in "solve --N 1.5" "solve --N 1.623" "solve --alpha0-deg 0" "solve --alp
   echo "$msg" | grep -q -- "$opt" || fail "'$bad': message does not name $opt: $msg"
   echo "ok '$bad': $msg"
 done
+# target: the paper's 100 km orbit needs about 2.7 m/s^2; far away means wait, close means next orbit.
+far=$("$BIN/lunar-traj" target --altitude-m 100000 --speed-mps 1633 --alpha-deg 90 --range-m 900000 --format json)
+echo "$far" | python3 -c "import json,sys; j=json.load(sys.stdin); assert j['verdict'] == 'too far: wait' and 2.5 < j['N_mps2'] < 2.9, j" \
+  || fail "target far: $far"
+burn=$(echo "$far" | python3 -c "import json,sys; print(json.load(sys.stdin)['burn_range_m'])")
+"$BIN/lunar-traj" target --altitude-m 100000 --speed-mps 1633 --alpha-deg 90 --range-m "$burn" | grep -q "verdict: ignite" \
+  || fail "target at the burn range does not ignite"
+"$BIN/lunar-traj" target --altitude-m 100000 --speed-mps 1633 --alpha-deg 90 --range-m 100000 | grep -q "next orbit" \
+  || fail "target close: not next orbit"
+rc=0; msg=$("$BIN/lunar-traj" target --altitude-m 100000 --speed-mps 1633 --alpha-deg 90 --range-m -5 2>&1) || rc=$?
+[ "$rc" = 2 ] && echo "$msg" | grep -q -- "--range-m" || fail "target bad range: $rc $msg"
+echo "ok target: far -> wait, at burn range -> ignite, close -> next orbit"
 echo "PASS: lunar-traj CLI"

@@ -259,3 +259,123 @@ TEST(DescentParamsTest, BadParametersNameTheFieldAndBound) {
 
 }  // namespace
 }  // namespace lunar::descent
+
+#include "lunar/descent/targeting.hpp"
+
+namespace lunar::descent {
+namespace {
+
+/// Eqs. (1)-(6), beta = 0, central gravity, in time with a different integrator (RKF78), run to the
+/// gate speed: the independent check of every targeting choice.
+struct CentralInTime {
+  TargetingInput in;
+  double N;
+  double psi;
+  void operator()(const std::array<double, 5>& s, std::array<double, 5>& d, double) const {
+    const double r = in.radius_m + s[2];
+    const double g = in.mu_m3ps2 / (r * r);
+    const double u = s[0];
+    d[0] = g * std::cos(s[1]) - N;
+    d[1] = (u * u / r - g) * std::sin(s[1]) / u;
+    d[2] = -u * std::cos(s[1]);
+    d[3] = u * std::sin(s[1]) * std::cos(psi) * in.radius_m / r;
+    d[4] = u * std::sin(s[1]) * std::sin(psi) * in.radius_m / r;
+  }
+};
+
+std::array<double, 5> fly_to_gate(const TargetingInput& in, double N, double psi, double u_gate) {
+  namespace ode = boost::numeric::odeint;
+  std::array<double, 5> x = {in.speed_mps, in.alpha_rad, in.altitude_m, 0.0, 0.0};
+  auto stepper = ode::make_controlled(1e-11, 1e-11, ode::runge_kutta_fehlberg78<std::array<double, 5>>());
+  double t = 0.0;
+  double dt = 0.5;
+  std::array<double, 5> prev = x;
+  while (x[0] > u_gate && t < 5000.0) {
+    prev = x;
+    const double t_prev = t;
+    if (stepper.try_step(CentralInTime{in, N, psi}, x, t, dt) != ode::success) {
+      continue;
+    }
+    if (x[0] <= u_gate) {  // refine the last step by bisection on the step length
+      double lo = 0.0;
+      double hi = t - t_prev;
+      for (int i = 0; i < 60; ++i) {
+        std::array<double, 5> y = prev;
+        double tt = t_prev;
+        double h = 0.5 * (lo + hi);
+        ode::runge_kutta_fehlberg78<std::array<double, 5>>().do_step(CentralInTime{in, N, psi}, y, tt, h);
+        (y[0] > u_gate ? lo : hi) = h;
+        if (i == 59) x = y;
+      }
+    }
+  }
+  return x;
+}
+
+TEST(DescentTargetingTest, HundredsOfStatesEachChoiceMeetsTheGateInTheCentralGravityModel) {
+  TargetingConfig cfg;
+  std::uint64_t seed = 12345;
+  const auto uniform = [&](double lo, double hi) {
+    seed = seed * 6364136223846793005ULL + 1442695040888963407ULL;
+    return lo + (hi - lo) * static_cast<double>(seed >> 11) / 9007199254740992.0;
+  };
+  int ignite = 0, wait = 0, next_orbit = 0, unreachable = 0;
+  for (int i = 0; i < 300; ++i) {
+    TargetingInput in;
+    in.altitude_m = uniform(15e3, 120e3);
+    in.speed_mps = uniform(1550.0, 1700.0);
+    in.alpha_rad = uniform(86.0, 92.0) * kDeg;
+    in.N_min_mps2 = uniform(0.4, 1.0);
+    in.N_max_mps2 = uniform(3.0, 7.0);
+    in.crossrange_m = uniform(-5e3, 5e3);
+    // Ranges around what the burn needs, so all verdicts occur.
+    in.range_m = uniform(150e3, 700e3);
+    const TargetingResult r = target(in, cfg);
+    switch (r.verdict) {
+      case TargetingVerdict::kIgnite: ++ignite; break;
+      case TargetingVerdict::kWait: ++wait; break;
+      case TargetingVerdict::kNextOrbit: ++next_orbit; break;
+      case TargetingVerdict::kUnreachable: ++unreachable; break;
+    }
+    if (r.verdict == TargetingVerdict::kUnreachable) {
+      continue;
+    }
+    ASSERT_GE(r.N_mps2, in.N_min_mps2);
+    ASSERT_LE(r.N_mps2, in.N_max_mps2);
+    const auto x = fly_to_gate(in, r.N_mps2, r.psi_rad, cfg.gate_speed_mps);
+    EXPECT_LT(std::fabs(x[2] - cfg.gate_altitude_m), cfg.altitude_tolerance * cfg.gate_altitude_m) << i;
+    EXPECT_LT(std::fabs(x[3] - r.burn_range_m), 1e-4 * r.burn_range_m) << i;
+    if (r.verdict == TargetingVerdict::kIgnite) {
+      EXPECT_LT(std::fabs(x[3] - in.range_m), cfg.range_tolerance * in.range_m) << i;
+    } else if (r.verdict == TargetingVerdict::kWait) {
+      EXPECT_NEAR(r.wait_range_m + r.burn_range_m, in.range_m, 1e-6 * in.range_m);
+      EXPECT_GT(in.range_m, r.burn_range_m);
+    } else {
+      EXPECT_LT(in.range_m, r.burn_range_m);
+    }
+    EXPECT_LT(r.numerical_evaluations, 60);
+  }
+  EXPECT_GT(wait, 20);
+  EXPECT_GT(next_orbit, 20);
+  EXPECT_LT(unreachable, 150);
+  std::printf("targeting sweep: %d ignite, %d wait, %d next orbit, %d unreachable\n", ignite, wait, next_orbit, unreachable);
+}
+
+TEST(DescentTargetingTest, ARangeEqualToTheBurnGivesIgniteAndThePaperStateIsReachable) {
+  TargetingConfig cfg;
+  TargetingInput in;  // 100 km circular-ish, engine 0.5 - 4 m/s^2
+  in.speed_mps = 1633.0;
+  in.range_m = 1e9;
+  const TargetingResult far = target(in, cfg);
+  ASSERT_EQ(far.verdict, TargetingVerdict::kWait) << far.reason;
+  in.range_m = far.burn_range_m;
+  const TargetingResult now = target(in, cfg);
+  EXPECT_EQ(now.verdict, TargetingVerdict::kIgnite) << now.reason;
+  EXPECT_NEAR(now.N_mps2, far.N_mps2, 1e-6);
+  EXPECT_GT(now.tau_effective, 1.0);
+  in.N_max_mps2 = 1.0;  // far too weak to stop above the gate from 100 km
+  EXPECT_EQ(target(in, cfg).verdict, TargetingVerdict::kUnreachable);
+}
+
+}  // namespace
+}  // namespace lunar::descent
