@@ -16,8 +16,8 @@ using NoThrow = boost::math::policies::policy<boost::math::policies::domain_erro
                                                boost::math::policies::overflow_error<boost::math::policies::ignore_error>,
                                                boost::math::policies::evaluation_error<boost::math::policies::ignore_error>>;
 
-boost::math::quadrature::tanh_sinh<double>& integrator() {
-  static thread_local boost::math::quadrature::tanh_sinh<double> q;  // Boost 1.74: integrate() is not const
+boost::math::quadrature::tanh_sinh<double, NoThrow>& integrator() {
+  static thread_local boost::math::quadrature::tanh_sinh<double, NoThrow> q;  // Boost 1.74: integrate() is not const
   return q;
 }
 
@@ -87,7 +87,7 @@ LambertSolution::Integrals LambertSolution::segment(double lo, double hi, bool l
     r.loss = q.integrate(fl, lo, hi, 1e-12);
     r.s = q.integrate(fs, lo, hi, 1e-12);
   } else {
-    using GK = boost::math::quadrature::gauss_kronrod<double, 21>;
+    using GK = boost::math::quadrature::gauss_kronrod<double, 21, NoThrow>;
     r.t = GK::integrate(ft, lo, hi, 10, 1e-12);
     r.loss = GK::integrate(fl, lo, hi, 10, 1e-12);
     r.s = GK::integrate(fs, lo, hi, 10, 1e-12);

@@ -59,6 +59,9 @@ std::size_t numerical(const Params& p, std::span<const double> alphas, std::span
   };
   double prev_alpha = p.alpha0_rad;
   double alpha_max = p.alpha0_rad;
+  // Odeint reports a step-size collapse by exception: caught here, so the function never throws
+  // (the end state is then NaN and the caller sees it).
+  try {
   for (int steps = 0; steps < 10'000'000; ++steps) {
     const auto [t0, t1] = stepper.do_step(rhs);
     const State& s = stepper.current_state();
@@ -82,6 +85,11 @@ std::size_t numerical(const Params& p, std::span<const double> alphas, std::span
         *end = to_point(tmp, tc);
       }
       break;
+    }
+  }
+  } catch (...) {
+    if (end != nullptr) {
+      *end = Point{std::nan(""), std::nan(""), std::nan(""), std::nan(""), std::nan(""), std::nan("")};
     }
   }
   return written;

@@ -22,8 +22,12 @@ double binom(int n, int k) {
 /// (1 - r^e) / e from lr = log(r), accurate for r near 1; r = 0 (lr = -inf) gives 1/e.
 double one_minus_pow_over(double lr, double e) noexcept { return -std::expm1(e * lr) / e; }
 
-boost::math::quadrature::tanh_sinh<double>& integrator() {
-  static thread_local boost::math::quadrature::tanh_sinh<double> q;  // Boost 1.74: integrate() is not const
+// Errors come back as NaN, never as exceptions: at_by_quadrature() is noexcept.
+using NoThrow = boost::math::policies::policy<boost::math::policies::evaluation_error<boost::math::policies::ignore_error>,
+                                               boost::math::policies::domain_error<boost::math::policies::ignore_error>>;
+
+boost::math::quadrature::tanh_sinh<double, NoThrow>& integrator() {
+  static thread_local boost::math::quadrature::tanh_sinh<double, NoThrow> q;  // Boost 1.74: integrate() is not const
   return q;
 }
 
