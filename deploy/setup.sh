@@ -7,7 +7,7 @@ PACKAGES=(
   libfastrtps-dev libfastcdr-dev fastddsgen
   libeigen3-dev libspdlog-dev libfmt-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libboost-dev
   libgtest-dev libgmock-dev
-  python3 tcpdump iproute2 procps
+  python3 tcpdump iproute2 procps gnuplot-nox
 )
 missing=()
 for p in "${PACKAGES[@]}"; do

@@ -12,6 +12,7 @@
 #include "lunar/common/errors.hpp"
 #include "lunar/descent/descent.hpp"
 #include "lunar/descent/targeting.hpp"
+#include "figures.hpp"
 
 namespace {
 
@@ -259,6 +260,11 @@ int main(int argc, char** argv) {
   add_common(solve_cmd, o, true);
   auto* compare_cmd = app.add_subcommand("compare", "the four solutions side by side, and their differences to numerical");
   add_common(compare_cmd, o, false);
+  std::string fig_dir;
+  auto* figures_cmd = app.add_subcommand("figures", "the paper's Figs. 4-10 as PNG and SVG (gnuplot)");
+  figures_cmd->add_option("--out", fig_dir, "output directory")->required();
+  figures_cmd->add_option("--N", o.N, "thrust/mass [m/s^2]");
+  figures_cmd->add_option("--tau", o.tau, "advanced solution's tau");
   TargetOptions t;
   auto* target_cmd = app.add_subcommand("target", "choose N and the ignition point to reach the gate over the site");
   target_cmd->add_option("--altitude-m", t.altitude_m, "current altitude [m]")->required();
@@ -283,6 +289,9 @@ int main(int argc, char** argv) {
     return run_target(t);
   }
   const Params p = to_params(o);
+  if (figures_cmd->parsed()) {
+    return lunar::traj::write_figures(fig_dir, p, o.tau);
+  }
   if (solve_cmd->parsed()) {
     const Method m = to_method(o.method);
     print_rows(solve(m, p, o, row_alphas(o)), o.format);

@@ -39,4 +39,17 @@ burn=$(echo "$far" | python3 -c "import json,sys; print(json.load(sys.stdin)['bu
 rc=0; msg=$("$BIN/lunar-traj" target --altitude-m 100000 --speed-mps 1633 --alpha-deg 90 --range-m -5 2>&1) || rc=$?
 [ "$rc" = 2 ] && echo "$msg" | grep -q -- "--range-m" || fail "target bad range: $rc $msg"
 echo "ok target: far -> wait, at burn range -> ignite, close -> next orbit"
+# figures: Figs. 4(a)-(d), 5-9 and 10(a)-(d), each as PNG and SVG, plotted by gnuplot.
+figs=$(mktemp -d)
+"$BIN/lunar-traj" figures --out "$figs" || fail "figures: exit $?"
+n_png=$(ls "$figs"/fig*.png | wc -l)
+n_svg=$(ls "$figs"/fig*.svg | wc -l)
+[ "$n_png" = 13 ] && [ "$n_svg" = 13 ] || fail "figures: $n_png PNG and $n_svg SVG files, expected 13 each"
+for f in "$figs"/fig*.png; do head -c 8 "$f" | od -An -c | grep -q 'P   N   G' || fail "$f is not a PNG"; done
+for f in "$figs"/fig*.svg; do grep -q "<svg" "$f" || fail "$f is not an SVG"; done
+grep -q "altitude y \[km\]" "$figs/fig4d_altitude.svg" || fail "fig4d: no labelled axis"
+rm -rf "$figs"
+rc=0; "$BIN/lunar-traj" figures --out /tmp/never --N 1 2>/dev/null || rc=$?
+[ "$rc" = 2 ] || fail "figures --N 1: exit $rc"
+echo "ok figures: 13 PNG + 13 SVG"
 echo "PASS: lunar-traj CLI"
