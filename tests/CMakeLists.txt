@@ -20,6 +20,7 @@ lunar_add_test(NAME common_test LABEL unit
   SOURCES common/scenario_test.cpp common/geometry_test.cpp common/mcap_writer_test.cpp common/outcome_test.cpp
   LIBS lunar::common)
 lunar_add_test(NAME descent_test LABEL unit SOURCES common/descent/descent_test.cpp LIBS lunar::descent)
+lunar_add_test(NAME descent_no_alloc_test LABEL unit SOURCES common/descent/no_alloc_test.cpp LIBS lunar::descent)
 # GCC 12 reports a false maybe-uninitialized inside Odeint's fehlberg78 copy constructor (system header).
 target_compile_options(descent_test PRIVATE -Wno-maybe-uninitialized)
 add_test(NAME integration.lunar_traj_cli

@@ -38,10 +38,10 @@ TauSolution::TauSolution(const Params& p, double tau)
   validate(p);
   const int n = static_cast<int>(std::lround(tau));
   closed_form_ = std::fabs(tau - n) < 1e-12 && n >= 1 && n <= kMaxClosedFormTau;
-  const double q = 1.0 + w0_ * w0_;
-  kt_ = tau * p.u0_mps / p.g_mps2 * std::pow(q, -tau);
-  kx_ = 2.0 * tau * p.u0_mps * p.u0_mps * w0_ / p.g_mps2 * std::pow(q, -2.0 * tau);
-  kl_ = tau * p.u0_mps * p.u0_mps / p.g_mps2 * std::pow(q, -2.0 * tau);
+  const double q_tau = std::pow(1.0 + w0_ * w0_, -tau);  // (1 + w0^2)^-tau
+  kt_ = tau * p.u0_mps / p.g_mps2 * q_tau;
+  kx_ = 2.0 * tau * p.u0_mps * p.u0_mps * w0_ / p.g_mps2 * q_tau * q_tau;
+  kl_ = tau * p.u0_mps * p.u0_mps / p.g_mps2 * q_tau * q_tau;
   if (closed_form_) {
     const double w2 = w0_ * w0_;
     double pw = 1.0;

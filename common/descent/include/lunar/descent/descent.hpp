@@ -78,10 +78,11 @@ class TauSolution {
   bool closed_form_;
   double w0_;
   double m_;  ///< tau (rho - 1), exponent of r in u
-  // Binomial-sum coefficients of t, x and the altitude loss (closed form only).
-  double ct_[kMaxClosedFormTau + 1] = {};
-  double cx_[2 * kMaxClosedFormTau] = {};
-  double cl_[2 * kMaxClosedFormTau + 1] = {};
+  // Binomial-sum coefficients of t, x and the altitude loss (closed form only; entries 0..tau,
+  // 0..2 tau - 1 and 0..2 tau are set, the rest never read).
+  double ct_[kMaxClosedFormTau + 1];
+  double cx_[2 * kMaxClosedFormTau];
+  double cl_[2 * kMaxClosedFormTau + 1];
   double kt_ = 0.0;
   double kx_ = 0.0;
   double kl_ = 0.0;

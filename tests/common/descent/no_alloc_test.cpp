@@ -1,0 +1,63 @@
+// The descent functions the guidance calls in its loop allocate nothing (and are noexcept):
+// every operator new of this test binary is counted around the calls.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+#include <vector>
+
+#include "lunar/descent/descent.hpp"
+#include "lunar/descent/targeting.hpp"
+
+namespace {
+std::atomic<long> g_allocations{0};
+}  // namespace
+
+void* operator new(std::size_t n) {
+  g_allocations.fetch_add(1);
+  if (void* p = std::malloc(n == 0 ? 1 : n)) {
+    return p;
+  }
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t n) { return operator new(n); }
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+
+namespace lunar::descent {
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+TEST(DescentNoAllocTest, FlightFunctionsAllocateNothing) {
+  static_assert(noexcept(std::declval<TauSolution&>().at(0.0)));
+  static_assert(noexcept(target(std::declval<const TargetingInput&>(), std::declval<const TargetingConfig&>())));
+  Params p;
+  p.psi_rad = 3 * kDeg;
+  double alphas[3] = {60 * kDeg, 30 * kDeg, 5 * kDeg};
+  Point out[3];
+  Point end;
+  TargetingInput in;
+  in.range_m = 400e3;
+  const TargetingConfig cfg;
+  const long before = g_allocations.load();
+  double sink = 0.0;
+  for (int i = 0; i < 10; ++i) {
+    const TauSolution adv(p, 2.0);  // set-up included: a new trajectory every cycle
+    sink += adv.at(10 * kDeg).t_s + adv.at(0.0).y_m;
+    sink += static_cast<double>(numerical(p, alphas, out, &end, 1e-8, 1.0));
+    sink += target(in, cfg).N_mps2;
+  }
+  const long during = g_allocations.load() - before;
+  EXPECT_EQ(during, 0) << "allocations in the flight functions";
+  EXPECT_GT(sink, 0.0);
+  // The counter itself works: a vector allocates.
+  std::vector<int> v(10);
+  EXPECT_GT(g_allocations.load() - before, during);
+}
+
+}  // namespace
+}  // namespace lunar::descent
