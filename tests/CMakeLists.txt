@@ -27,7 +27,8 @@ add_test(NAME integration.lunar_traj_cli
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/lunar_traj_cli_test.sh $<TARGET_FILE_DIR:lunar-traj>)
 set_tests_properties(integration.lunar_traj_cli PROPERTIES LABELS integration TIMEOUT 120 ENVIRONMENT "${LUNAR_TEST_ENV}")
 lunar_add_test(NAME plant_core_test LABEL unit SOURCES services/plant/plant_core_test.cpp LIBS lunar_plant_core)
-lunar_add_test(NAME imu_core_test LABEL unit SOURCES services/imu/imu_core_test.cpp LIBS lunar_imu_core lunar_plant_core)
+lunar_add_test(NAME imu_core_test LABEL unit SOURCES services/imu/imu_core_test.cpp services/imu/error_model_test.cpp
+  LIBS lunar_imu_core lunar_plant_core)
 lunar_add_test(NAME guidance_core_test LABEL unit SOURCES services/guidance/guidance_core_test.cpp
   LIBS lunar_guidance_core lunar_imu_core lunar_plant_core)
 lunar_add_test(NAME monitor_core_test LABEL unit SOURCES services/monitor/monitor_core_test.cpp LIBS lunar_monitor_core)

@@ -280,11 +280,17 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& file) {
   }
   {
     Section s = top.sub("sensors");
-    sc.sensors.imu = s.text("imu", sc.sensors.imu, {"ideal"});
-    sc.sensors.altimeter_max_range_m =
-        s.number("altimeter_max_range_m", sc.sensors.altimeter_max_range_m, 0.0, 1e7, true);
-    sc.sensors.velocimeter_max_range_m =
-        s.number("velocimeter_max_range_m", sc.sensors.velocimeter_max_range_m, 0.0, 1e7, true);
+    SensorsConfig& z = sc.sensors;
+    z.imu = s.text("imu", z.imu, {"ideal", "stim300", "ln200s"});
+    z.altimeter_max_range_m = s.number("altimeter_max_range_m", z.altimeter_max_range_m, 0.0, 1e7, true);
+    z.altimeter_noise_m = s.number("altimeter_noise_m", z.altimeter_noise_m, 0.0, 1e4);
+    z.altimeter_bias_m = s.number("altimeter_bias_m", z.altimeter_bias_m, -1e4, 1e4);
+    z.altimeter_dropout_probability = s.number("altimeter_dropout_probability", z.altimeter_dropout_probability, 0.0, 1.0);
+    z.velocimeter_max_range_m = s.number("velocimeter_max_range_m", z.velocimeter_max_range_m, 0.0, 1e7, true);
+    z.velocimeter_noise_mps = s.number("velocimeter_noise_mps", z.velocimeter_noise_mps, 0.0, 1e3);
+    z.velocimeter_bias_mps = s.number("velocimeter_bias_mps", z.velocimeter_bias_mps, -1e3, 1e3);
+    z.velocimeter_dropout_probability =
+        s.number("velocimeter_dropout_probability", z.velocimeter_dropout_probability, 0.0, 1.0);
     s.finish();
   }
   {

@@ -66,3 +66,19 @@ TEST(ScenarioTest, MissingFileIsAConfigError) {
 
 }  // namespace
 }  // namespace lunar
+
+namespace lunar {
+namespace {
+
+TEST(ScenarioTest, SensorModelsAndTheirErrorsAreRangeChecked) {
+  const Scenario sc = parse_scenario("sensors: {imu: stim300, altimeter_noise_m: 1.5, velocimeter_dropout_probability: 0.2}", "s.yaml");
+  EXPECT_EQ(sc.sensors.imu, "stim300");
+  EXPECT_DOUBLE_EQ(sc.sensors.altimeter_noise_m, 1.5);
+  EXPECT_EQ(error_of("sensors: {imu: mpu6050}"), "test.yaml: sensors.imu = mpu6050: must be one of ideal, ln200s, stim300");
+  EXPECT_EQ(error_of("sensors: {altimeter_noise_m: -1}"), "test.yaml: sensors.altimeter_noise_m = -1: must be in [0, 10000]");
+  EXPECT_EQ(error_of("sensors: {altimeter_dropout_probability: 1.5}"),
+            "test.yaml: sensors.altimeter_dropout_probability = 1.5: must be in [0, 1]");
+}
+
+}  // namespace
+}  // namespace lunar

@@ -4,6 +4,7 @@
 
 #include "lunar/common/errors.hpp"
 #include "lunar/common/schedule.hpp"
+#include "lunar/common/time.hpp"
 
 namespace lunar::imu {
 
@@ -13,7 +14,11 @@ void Config::validate() const {
   }
 }
 
-ImuCore::ImuCore(const Config& cfg) : cfg_(cfg), moon_(cfg.scenario.moon) {
+ImuCore::ImuCore(const Config& cfg)
+    : cfg_(cfg),
+      moon_(cfg.scenario.moon),
+      errors_(imu_spec(cfg.scenario.sensors.imu), cfg.scenario.seed * 2 + 1),
+      rng_(cfg.scenario.seed * 2 + 2) {
   cfg_.validate();
   reset(0);
 }
@@ -52,10 +57,9 @@ Outputs ImuCore::step(std::int64_t t_ns, const TruthInput& truth) {
     ImuOutput s;
     s.t_ns = t_ns;
     s.interval_ns = t_ns - acc_start_ns_;
-    s.dv_B_mps = acc_dv_B_;
-    s.dtheta_B_rad = rotvec_from_quat(acc_q_);
-    s.compensated = true;
     s.status = kStatusValid;
+    errors_.apply(ns_to_s(s.interval_ns), acc_dv_B_, rotvec_from_quat(acc_q_), s.dv_B_mps, s.dtheta_B_rad, s.status);
+    s.compensated = true;  // coning and sculling are in the exact increments the errors act on
     out.imu = s;
     acc_start_ns_ = t_ns;
     acc_dv_B_.setZero();
@@ -72,21 +76,36 @@ Outputs ImuCore::step(std::int64_t t_ns, const TruthInput& truth) {
     const double b = truth.r_I_m.dot(d);
     const double c = truth.r_I_m.squaredNorm() - R * R;
     const double disc = b * b - c;
+    const auto& sn = cfg_.scenario.sensors;
+    const double noise = normal_(rng_);      // drawn every sample: the streams stay aligned
+    const double drop = uniform_(rng_);
     if (disc >= 0.0 && -b - std::sqrt(disc) > 0.0) {
-      a.range_m = -b - std::sqrt(disc);
-      a.valid = a.range_m <= cfg_.scenario.sensors.altimeter_max_range_m;
+      a.range_m = -b - std::sqrt(disc) + sn.altimeter_bias_m + sn.altimeter_noise_m * noise;
+      a.valid = a.range_m <= sn.altimeter_max_range_m;
     }
     a.status = a.valid ? kStatusValid : kStatusOutOfRange;
+    if (a.valid && drop < sn.altimeter_dropout_probability) {
+      a.valid = false;
+      a.status = kStatusDropout;
+    }
     out.altimeter = a;
   }
   if (sched.velocimeter_due(t_ns)) {
     VelocimeterOutput v;
     v.t_ns = t_ns;
-    v.valid = altitude <= cfg_.scenario.sensors.velocimeter_max_range_m;
+    const auto& sn = cfg_.scenario.sensors;
+    const Vec3 noise(normal_(rng_), normal_(rng_), normal_(rng_));
+    const double drop = uniform_(rng_);
+    v.valid = altitude <= sn.velocimeter_max_range_m;
     if (v.valid) {
-      v.v_rel_B_mps = truth.q_IB.conjugate() * moon_.v_rel_I(truth.r_I_m, truth.v_I_mps);
+      v.v_rel_B_mps = truth.q_IB.conjugate() * moon_.v_rel_I(truth.r_I_m, truth.v_I_mps) +
+                      Vec3::Constant(sn.velocimeter_bias_mps) + sn.velocimeter_noise_mps * noise;
     }
     v.status = v.valid ? kStatusValid : kStatusOutOfRange;
+    if (v.valid && drop < sn.velocimeter_dropout_probability) {
+      v.valid = false;
+      v.status = kStatusDropout;
+    }
     out.velocimeter = v;
   }
   return out;

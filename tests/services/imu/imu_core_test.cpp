@@ -4,6 +4,9 @@
 
 #include "lunar/plant/plant_core.hpp"
 
+#include <cmath>
+#include <vector>
+
 namespace lunar::imu {
 namespace {
 
@@ -78,6 +81,88 @@ TEST(ImuCoreTest, NonFiniteTruthIsRejectedAndCounted) {
   const Outputs out = imu.step(t.t_ns, t);
   EXPECT_FALSE(out.imu.has_value());
   EXPECT_EQ(imu.rejected_inputs(), 1u);
+}
+
+}  // namespace
+}  // namespace lunar::imu
+
+namespace lunar::imu {
+namespace {
+
+/// Feeds n bus steps of a vehicle hovering 500 m up (nadir-pointing beam) into the core.
+std::vector<Outputs> hover(ImuCore& core, const Scenario& sc, int n) {
+  std::vector<Outputs> out;
+  TruthInput t;
+  t.r_I_m = Vec3(sc.moon.radius_m + 500.0, 0, 0);
+  t.q_IB = Quat::Identity();
+  t.v_I_mps = MoonModel(sc.moon).omega_I().cross(t.r_I_m);
+  for (int k = 1; k <= n; ++k) {
+    t.interval_start_ns = (k - 1) * sc.rates.bus_step_ns;
+    t.t_ns = k * sc.rates.bus_step_ns;
+    t.dv_B_mps = Vec3(1.62 * 0.005, 0, 0);
+    out.push_back(core.step(t.t_ns, t));
+  }
+  return out;
+}
+
+TEST(ImuCoreTest, AltimeterAndVelocimeterErrorsHaveTheirConfiguredStatistics) {
+  Scenario sc;
+  sc.sensors.altimeter_noise_m = 2.0;
+  sc.sensors.altimeter_bias_m = 1.0;
+  sc.sensors.altimeter_dropout_probability = 0.1;
+  sc.sensors.velocimeter_noise_mps = 0.05;
+  sc.sensors.velocimeter_bias_mps = 0.02;
+  ImuCore core(Config{sc});
+  double sum = 0.0;
+  double sum2 = 0.0;
+  int valid = 0;
+  int dropped = 0;
+  double vsum = 0.0;
+  int vn = 0;
+  for (const auto& o : hover(core, sc, 200000)) {  // 1000 s: 20000 altimeter samples
+    if (o.altimeter) {
+      if (o.altimeter->valid) {
+        const double e = o.altimeter->range_m - 500.0;
+        sum += e;
+        sum2 += e * e;
+        ++valid;
+      } else {
+        EXPECT_EQ(o.altimeter->status, kStatusDropout);
+        ++dropped;
+      }
+    }
+    if (o.velocimeter && o.velocimeter->valid) {
+      vsum += o.velocimeter->v_rel_B_mps.y();
+      ++vn;
+    }
+  }
+  const double mean = sum / valid;
+  const double sd = std::sqrt(sum2 / valid - mean * mean);
+  EXPECT_NEAR(mean, 1.0, 4 * 2.0 / std::sqrt(valid));
+  EXPECT_NEAR(sd, 2.0, 0.05);
+  EXPECT_NEAR(static_cast<double>(dropped) / (valid + dropped), 0.1, 0.01);
+  EXPECT_NEAR(vsum / vn, 0.02, 4 * 0.05 / std::sqrt(vn));
+}
+
+TEST(ImuCoreTest, Stim300IncrementsCarryErrorsAndRepeatWithTheSeed) {
+  Scenario sc;
+  sc.sensors.imu = "stim300";
+  ImuCore a(Config{sc});
+  ImuCore b(Config{sc});
+  sc.seed = 2;
+  ImuCore c(Config{sc});
+  const auto oa = hover(a, sc, 400);
+  const auto ob = hover(b, sc, 400);
+  const auto oc = hover(c, sc, 400);
+  double err = 0.0;
+  for (std::size_t i = 0; i < oa.size(); ++i) {
+    ASSERT_TRUE(oa[i].imu.has_value());
+    EXPECT_EQ(oa[i].imu->dv_B_mps, ob[i].imu->dv_B_mps);
+    EXPECT_EQ(oa[i].imu->dtheta_B_rad, ob[i].imu->dtheta_B_rad);
+    err += (oa[i].imu->dv_B_mps - Vec3(1.62 * 0.005, 0, 0)).norm();
+  }
+  EXPECT_GT(err, 0.0);
+  EXPECT_NE(oa[10].imu->dv_B_mps, oc[10].imu->dv_B_mps);
 }
 
 }  // namespace

@@ -57,11 +57,17 @@ struct RatesConfig {
   std::int64_t guidance_period_ns = 20'000'000;
 };
 
-/// Altimeter and velocimeter envelopes (ideal sensors at this stage).
+/// Sensor models: the IMU by name (a datasheet parameter set), altimeter and velocimeter errors.
 struct SensorsConfig {
-  std::string imu = "ideal";
+  std::string imu = "ideal";                    ///< ideal | stim300 | ln200s
   double altimeter_max_range_m = 20e3;
+  double altimeter_noise_m = 0.0;               ///< 1-sigma range noise
+  double altimeter_bias_m = 0.0;                ///< constant range bias
+  double altimeter_dropout_probability = 0.0;   ///< chance that a sample is invalid
   double velocimeter_max_range_m = 10e3;
+  double velocimeter_noise_mps = 0.0;           ///< 1-sigma per axis
+  double velocimeter_bias_mps = 0.0;            ///< constant, per axis
+  double velocimeter_dropout_probability = 0.0;
 };
 
 /// Guidance settings.

@@ -1,7 +1,7 @@
 #pragma once
-/// Sensor emulator: IMU delta-v / delta-angle from the plant's exact increments, the altimeter's
-/// slant range and the Doppler velocimeter's surface-relative velocity. At this stage the
-/// sensors are ideal (error-free); the error models come with the sensor issue. Pure: no DDS.
+/// Sensor emulator: IMU delta-v / delta-angle from the plant's exact increments (through the
+/// scenario's IMU error model), the altimeter's slant range and the Doppler velocimeter's
+/// surface-relative velocity (with noise, bias and dropouts). Seeded by the scenario. Pure: no DDS.
 
 #include <cstdint>
 #include <optional>
@@ -9,6 +9,9 @@
 #include "lunar/common/geometry.hpp"
 #include "lunar/common/moon.hpp"
 #include "lunar/common/scenario.hpp"
+#include "lunar/imu/error_model.hpp"
+
+#include <random>
 
 namespace lunar::imu {
 
@@ -60,6 +63,7 @@ struct Outputs {
 
 /// Status bits (same values as lunar::msg::SensorStatus).
 inline constexpr std::uint32_t kStatusValid = 1;
+inline constexpr std::uint32_t kStatusDropout = 4;
 inline constexpr std::uint32_t kStatusOutOfRange = 16;
 
 class ImuCore {
@@ -81,6 +85,10 @@ class ImuCore {
   Vec3 acc_dv_B_ = Vec3::Zero();     ///< accumulated, in the body frame at the IMU interval start
   Quat acc_q_ = Quat::Identity();    ///< attitude increment since the IMU interval start
   std::uint64_t rejected_ = 0;
+  ImuErrorModel errors_;
+  std::mt19937_64 rng_;                          ///< altimeter and velocimeter noise
+  std::normal_distribution<double> normal_{0.0, 1.0};
+  std::uniform_real_distribution<double> uniform_{0.0, 1.0};
 };
 
 }  // namespace lunar::imu
