@@ -37,11 +37,30 @@ void orbit_state(const Scenario& sc, Vec3& r, Vec3& v) {
   v = R * v_pf;
 }
 
+/// The start: the explicit state when the scenario gives one, else the point on the orbit.
+void start_state(const Scenario& sc, Vec3& r, Vec3& v) {
+  if (!sc.start.given) {
+    orbit_state(sc, r, v);
+    return;
+  }
+  const StartConfig& st = sc.start;
+  const double lat = st.lat_deg * kDegToRad;
+  const double lon = st.lon_deg * kDegToRad;
+  const Vec3 up(std::cos(lat) * std::cos(lon), std::cos(lat) * std::sin(lon), std::sin(lat));
+  const Vec3 east = Vec3::UnitZ().cross(up).normalized();
+  const Vec3 north = up.cross(east);
+  const double h = st.heading_deg * kDegToRad;
+  const Vec3 horizontal = std::cos(h) * north + std::sin(h) * east;
+  const double a = st.alpha_deg * kDegToRad;
+  r = (sc.moon.radius_m + st.altitude_m) * up;
+  v = st.speed_mps * (std::sin(a) * horizontal - std::cos(a) * up);
+}
+
 }  // namespace
 
 VehicleState initial_state(const Scenario& sc) {
   VehicleState s;
-  orbit_state(sc, s.r_I_m, s.v_I_mps);
+  start_state(sc, s.r_I_m, s.v_I_mps);
   const MoonModel moon(sc.moon);
   const Vec3 v_rel = moon.v_rel_I(s.r_I_m, s.v_I_mps);
   // Body x (thrust axis) against the relative velocity; body z toward the Moon's centre side.
@@ -61,7 +80,7 @@ VehicleState initial_state(const Scenario& sc) {
 SiteError site_error(const MoonModel& moon, const Scenario& sc, const Vec3& r_I_m, std::int64_t t_ns) {
   Vec3 r0;
   Vec3 v0;
-  orbit_state(sc, r0, v0);
+  start_state(sc, r0, v0);
   const Vec3 site = moon.surface_unit_I(sc.site.lat_deg, sc.site.lon_deg, t_ns);
   const Vec3 p = r_I_m.normalized();
   Vec3 n = r0.cross(v0).normalized();          // initial orbit normal

@@ -6,6 +6,7 @@
 #include <fstream>
 #include <limits>
 #include <set>
+#include <vector>
 #include <sstream>
 
 #include "lunar/common/errors.hpp"
@@ -134,6 +135,9 @@ class Section {
 
   Section sub(const std::string& key) { return Section(get(key), file_, field(key)); }
 
+  /// Marks a key read elsewhere (a list), so finish() accepts it.
+  void mark(const std::string& key) { used_.insert(key); }
+
   /// Rejects every key that was never read: a typo never passes silently.
   void finish() const {
     if (!node_ || !node_.IsMap()) {
@@ -231,7 +235,15 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& file) {
              "must be <= vehicle.throttle_max (" + fmt_number(v.throttle_max) + ")");
     }
     v.max_slew_rate_dps = s.number("max_slew_rate_dps", v.max_slew_rate_dps, 0.0, 360.0, true);
+    v.max_angular_accel_dps2 = s.number("max_angular_accel_dps2", v.max_angular_accel_dps2, 0.0, 3600.0, true);
     v.slew_time_constant_s = s.number("slew_time_constant_s", v.slew_time_constant_s, 0.0, 100.0, true);
+    v.thrust_time_constant_s = s.number("thrust_time_constant_s", v.thrust_time_constant_s, 0.0, 10.0);
+    v.throttle_forbidden_min = s.number("throttle_forbidden_min", v.throttle_forbidden_min, 0.0, 1.0);
+    v.throttle_forbidden_max = s.number("throttle_forbidden_max", v.throttle_forbidden_max, 0.0, 1.0);
+    if (v.throttle_forbidden_max < v.throttle_forbidden_min) {
+      s.fail(s.field("throttle_forbidden_max"), fmt_number(v.throttle_forbidden_max),
+             "must be >= vehicle.throttle_forbidden_min (" + fmt_number(v.throttle_forbidden_min) + ")");
+    }
     s.finish();
   }
   {
@@ -248,6 +260,40 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& file) {
     o.arg_periapsis_deg = s.number("arg_periapsis_deg", o.arg_periapsis_deg, -360.0, 360.0);
     o.true_anomaly_deg = s.number("true_anomaly_deg", o.true_anomaly_deg, -360.0, 360.0);
     s.finish();
+  }
+  if (root["start"]) {
+    Section s = top.sub("start");
+    StartConfig& st = sc.start;
+    st.given = true;
+    st.altitude_m = s.number("altitude_m", st.altitude_m, 0.0, 1e8, true);
+    st.speed_mps = s.number("speed_mps", st.speed_mps, 0.0, 1e4);
+    st.alpha_deg = s.number("alpha_deg", st.alpha_deg, 0.0, 180.0);
+    st.lat_deg = s.number("lat_deg", st.lat_deg, -89.0, 89.0);
+    st.lon_deg = s.number("lon_deg", st.lon_deg, -180.0, 360.0);
+    st.heading_deg = s.number("heading_deg", st.heading_deg, -360.0, 360.0);
+    s.finish();
+  }
+  {
+    const YAML::Node list = root["faults"];
+    top.mark("faults");
+    if (list && !list.IsSequence()) {
+      top.fail("faults", "<not a list>", "must be a list of faults");
+    }
+    for (std::size_t i = 0; list && i < list.size(); ++i) {
+      Section s(list[i], file, "faults[" + std::to_string(i) + "]");
+      FaultConfig f;
+      f.type = s.text("type", "", {"engine_out", "thrust_loss", "imu_dropout", "imu_stuck", "imu_bias_jump", "altimeter_invalid"});
+      if (f.type.empty()) {
+        s.fail(s.field("type"), "<missing>", "must be given");
+      }
+      f.t_s = s.number("t_s", 0.0, 0.0, 86400.0);
+      f.duration_s = s.number("duration_s", 0.0, 0.0, 86400.0);
+      f.fraction = s.number("fraction", f.type == "thrust_loss" ? 0.5 : 0.0, 0.0, 1.0);
+      f.gyro_dph = s.number("gyro_dph", 0.0, -1e6, 1e6);
+      f.accel_ug = s.number("accel_ug", 0.0, -1e7, 1e7);
+      s.finish();
+      sc.faults.push_back(f);
+    }
   }
   {
     Section s = top.sub("site");

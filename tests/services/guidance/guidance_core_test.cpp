@@ -29,7 +29,9 @@ TEST(GuidanceCoreTest, StrapdownNavigationFollowsTruthThroughIgnitionAndGravityT
     if (sched.guidance_due(t)) {
       out = gnc.step(t, in);
       in.imu_count = 0;
-      cmd = plant::Command{out.command.engine_on, out.command.throttle, out.command.u_thrust_I};
+      cmd.engine_on = out.command.engine_on;
+      cmd.throttle = out.command.throttle;
+      cmd.u_thrust_I = out.command.u_thrust_I;
     }
     const auto& truth = plant.step(t + sc.rates.bus_step_ns, cmd);
     const auto so = sensors.step(truth.t_ns, {truth.t_ns, truth.interval_start_ns, truth.r_I_m, truth.v_I_mps,
@@ -65,7 +67,9 @@ TEST(GuidanceCoreTest, PositionErrorAtMatchingTimesIsCentimetres) {
       const Outputs out = gnc.step(t, in);
       in.imu_count = 0;
       worst = std::max(worst, (out.nav.r_I_m - plant.truth().r_I_m).norm());  // same instant t
-      cmd = plant::Command{out.command.engine_on, out.command.throttle, out.command.u_thrust_I};
+      cmd.engine_on = out.command.engine_on;
+      cmd.throttle = out.command.throttle;
+      cmd.u_thrust_I = out.command.u_thrust_I;
     }
     const auto& truth = plant.step(t + sc.rates.bus_step_ns, cmd);
     const auto so = sensors.step(truth.t_ns, {truth.t_ns, truth.interval_start_ns, truth.r_I_m, truth.v_I_mps,

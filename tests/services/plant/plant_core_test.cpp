@@ -71,6 +71,7 @@ TEST(PlantCoreTest, SensedDeltaVFollowsTheRocketEquationUnderConstantThrust) {
 TEST(PlantCoreTest, AttitudeSlewIsRateLimitedAndDeltaAngleIsExact) {
   Scenario sc = base();
   sc.vehicle.max_slew_rate_dps = 10.0;
+  sc.vehicle.max_angular_accel_dps2 = 1e9;  // rate limit only here
   PlantCore p(Config{sc});
   const Quat q0 = p.truth().q_IB;
   Command c = hold(p, false, 0.0);
@@ -84,6 +85,92 @@ TEST(PlantCoreTest, AttitudeSlewIsRateLimitedAndDeltaAngleIsExact) {
   const double moved = std::acos(std::clamp(x_B.dot(q0 * Vec3::UnitX()), -1.0, 1.0)) * kRadToDeg;
   EXPECT_NEAR(moved, 10.0, 1e-6);
   EXPECT_LT(q_acc.angularDistance(p.truth().q_IB), 1e-12);
+}
+
+TEST(PlantCoreTest, BodyRateBuildsUpWithinTheAngularAccelerationLimit) {
+  Scenario sc = base();
+  sc.vehicle.max_slew_rate_dps = 10.0;
+  sc.vehicle.max_angular_accel_dps2 = 5.0;
+  PlantCore p(Config{sc});
+  const Quat q0 = p.truth().q_IB;
+  Command c = hold(p, false, 0.0);
+  c.u_thrust_I = q0 * Vec3::UnitY();
+  for (int k = 1; k <= 200; ++k) {  // 1 s: the rate reaches 5 deg/s, the angle 2.5 deg
+    p.step(k * sc.rates.bus_step_ns, c);
+  }
+  EXPECT_NEAR(p.truth().omega_B_radps.norm() * kRadToDeg, 5.0, 0.01);
+  const double moved = std::acos(std::clamp((p.truth().q_IB * Vec3::UnitX()).dot(q0 * Vec3::UnitX()), -1.0, 1.0)) * kRadToDeg;
+  EXPECT_NEAR(moved, 2.5, 0.01);
+}
+
+TEST(PlantCoreTest, EngineLagFollowsAFirstOrderResponse) {
+  Scenario sc = base();
+  sc.vehicle.thrust_time_constant_s = 0.5;
+  PlantCore p(Config{sc});
+  const Command burn = hold(p, true, 1.0);
+  for (int k = 1; k <= 100; ++k) {  // 0.5 s = one time constant
+    p.step(k * sc.rates.bus_step_ns, burn);
+  }
+  EXPECT_NEAR(p.truth().thrust_N / sc.vehicle.max_thrust_N, 1.0 - std::exp(-1.0), 1e-9);
+}
+
+TEST(PlantCoreTest, ForbiddenThrottleBandHoldsTheNearerEdge) {
+  Scenario sc = base();
+  sc.vehicle.throttle_forbidden_min = 0.65;
+  sc.vehicle.throttle_forbidden_max = 0.925;
+  PlantCore p(Config{sc});
+  p.step(sc.rates.bus_step_ns, hold(p, true, 0.7));
+  EXPECT_NEAR(p.truth().thrust_N, 0.65 * sc.vehicle.max_thrust_N, 1e-9);
+  p.step(2 * sc.rates.bus_step_ns, hold(p, true, 0.9));
+  EXPECT_NEAR(p.truth().thrust_N, 0.925 * sc.vehicle.max_thrust_N, 1e-9);
+  EXPECT_EQ(p.counters().forbidden_band, 2u);
+}
+
+TEST(PlantCoreTest, EngineOutAndThrustLossFaultsActAtTheirTime) {
+  Scenario sc = base();
+  sc.faults.push_back(FaultConfig{"thrust_loss", 1.0, 0.0, 0.25, 0.0, 0.0});
+  sc.faults.push_back(FaultConfig{"engine_out", 2.0, 0.0, 0.0, 0.0, 0.0});
+  PlantCore p(Config{sc});
+  const Command burn = hold(p, true, 1.0);
+  p.step(sc.rates.bus_step_ns, burn);
+  EXPECT_NEAR(p.truth().thrust_N, sc.vehicle.max_thrust_N, 1e-9);
+  for (int k = 2; k <= 300; ++k) {
+    p.step(k * sc.rates.bus_step_ns, burn);
+    if (k == 250) {
+      EXPECT_NEAR(p.truth().thrust_N, 0.75 * sc.vehicle.max_thrust_N, 1e-9);  // t = 1.25 s
+    }
+  }
+  EXPECT_NEAR(p.truth().thrust_N, 0.75 * sc.vehicle.max_thrust_N, 1e-9);  // t = 1.5 s: still a quarter lost
+  for (int k = 301; k <= 500; ++k) {
+    p.step(k * sc.rates.bus_step_ns, burn);
+  }
+  EXPECT_EQ(p.truth().thrust_N, 0.0);
+  EXPECT_FALSE(p.truth().engine_on);
+}
+
+TEST(PlantCoreTest, RungeKuttaErrorFallsWithTheFourthPowerOfTheStep) {
+  // Engine off, one tenth of an orbit, at coarse steps so truncation dominates rounding.
+  double errors[3];
+  const std::int64_t steps_ns[3] = {4'000'000'000, 2'000'000'000, 1'000'000'000};
+  for (int i = 0; i < 3; ++i) {
+    Scenario sc = base();
+    sc.rates.bus_step_ns = 4'000'000'000;
+    sc.rates.plant_substep_ns = steps_ns[i];
+    PlantCore p(Config{sc});
+    const Vec3 r0 = p.truth().r_I_m;
+    const double n = std::sqrt(sc.moon.mu_m3ps2 / std::pow(r0.norm(), 3));
+    const Command off = hold(p, false, 0.0);
+    const std::int64_t end_ns = 680LL * kNsPerS;
+    for (std::int64_t t = sc.rates.bus_step_ns; t <= end_ns; t += sc.rates.bus_step_ns) {
+      p.step(t, off);
+    }
+    const Vec3 kepler = Eigen::AngleAxisd(n * ns_to_s(end_ns), Vec3::UnitZ()) * r0;
+    errors[i] = (p.truth().r_I_m - kepler).norm();
+  }
+  std::printf("RK4 position error after 680 s at h = 4, 2, 1 s: %.3e %.3e %.3e m (ratios %.2f %.2f)\n", errors[0],
+              errors[1], errors[2], errors[0] / errors[1], errors[1] / errors[2]);
+  EXPECT_NEAR(errors[0] / errors[1], 16.0, 2.0);
+  EXPECT_NEAR(errors[1] / errors[2], 16.0, 2.0);
 }
 
 TEST(PlantCoreTest, ThrustTowardTheSurfaceEndsInContactWithAFrozenState) {

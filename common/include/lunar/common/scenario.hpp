@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace lunar {
 
@@ -28,7 +29,34 @@ struct VehicleConfig {
   double throttle_min = 0.1;            ///< fraction of max thrust
   double throttle_max = 1.0;
   double max_slew_rate_dps = 20.0;      ///< attitude slew rate limit
+  double max_angular_accel_dps2 = 20.0; ///< attitude angular acceleration limit
   double slew_time_constant_s = 0.2;    ///< attitude pointing time constant
+  double thrust_time_constant_s = 0.0;  ///< first-order engine lag (0: instantaneous)
+  double throttle_forbidden_min = 0.0;  ///< throttle band the engine cannot hold (Apollo LM:
+  double throttle_forbidden_max = 0.0;  ///< 0.65-0.925); both 0: none
+};
+
+/// An explicit start state instead of the orbit (e.g. the paper's Table 1 state). Inertial speed;
+/// alpha from the local vertical (90 = horizontal), heading the azimuth of the horizontal velocity
+/// (90 = east).
+struct StartConfig {
+  bool given = false;
+  double altitude_m = 100e3;
+  double speed_mps = 1688.0;
+  double alpha_deg = 90.0;
+  double lat_deg = 0.0;
+  double lon_deg = 0.0;
+  double heading_deg = 90.0;
+};
+
+/// A fault injected at a sim time.
+struct FaultConfig {
+  std::string type;          ///< engine_out | thrust_loss | imu_dropout | imu_stuck | imu_bias_jump | altimeter_invalid
+  double t_s = 0.0;
+  double duration_s = 0.0;   ///< 0: until the end (for interval faults)
+  double fraction = 0.0;     ///< thrust_loss: fraction of the maximum thrust lost
+  double gyro_dph = 0.0;     ///< imu_bias_jump: added gyro bias, every axis [deg/h]
+  double accel_ug = 0.0;     ///< imu_bias_jump: added accel bias, every axis [micro g]
 };
 
 /// Initial orbit, Keplerian elements about the Moon's centre in MCI.
@@ -104,12 +132,14 @@ struct Scenario {
   MoonConfig moon;
   VehicleConfig vehicle;
   OrbitConfig orbit;
+  StartConfig start;
   SiteConfig site;
   RatesConfig rates;
   SensorsConfig sensors;
   GuidanceConfig guidance;
   LimitsConfig limits;
   CrashConfig crash;
+  std::vector<FaultConfig> faults;
 };
 
 /// Loads and validates a scenario file. Throws ConfigError with one line

@@ -24,10 +24,20 @@ struct Config {
   void validate() const;
 };
 
+/// How a command sets the thrust.
+enum class ThrustMode {
+  kThrottle,      ///< throttle x max thrust, pointed along u_thrust_I
+  kThrustToMass,  ///< thrust = N x current mass (the paper's constant N), along u_thrust_I
+  kGravityTurn    ///< constant N with the thrust held exactly against the surface-relative
+                  ///< velocity (the paper's beta = 0): an ideal gravity-turn autopilot
+};
+
 /// Engine and pointing command as the plant applies it.
 struct Command {
   bool engine_on = false;
-  double throttle = 0.0;              ///< fraction of max thrust, [0, 1]
+  ThrustMode mode = ThrustMode::kThrottle;
+  double throttle = 0.0;              ///< fraction of max thrust, [0, 1] (kThrottle)
+  double thrust_to_mass_mps2 = 0.0;   ///< N (kThrustToMass, kGravityTurn)
   Vec3 u_thrust_I = Vec3::UnitX();    ///< desired thrust direction, MCI, unit
 };
 
@@ -54,6 +64,7 @@ struct Truth {
 struct Counters {
   std::uint64_t rejected_commands = 0;  ///< NaN/inf or zero direction: previous command kept
   std::uint64_t throttle_limited = 0;   ///< throttle outside the engine's range: engine limited
+  std::uint64_t forbidden_band = 0;     ///< throttle inside the forbidden band: held at its edge
 };
 
 class PlantCore {
@@ -74,7 +85,9 @@ class PlantCore {
   const MoonModel& moon() const { return moon_; }
 
  private:
-  void substep(double h_s, const Vec3& omega_B, double thrust_N);
+  void substep(double h_s, const Vec3& omega_B, double thrust_cmd_N, const Command& cmd);
+  double max_thrust_N(std::int64_t t_ns) const;
+  double engine_throttle(double throttle);
   void finish_contact(const Vec3& r_prev, const Vec3& v_prev, double alt_prev, std::int64_t t_prev_ns,
                       std::int64_t t_ns);
   void finish_time_limit();
@@ -87,6 +100,7 @@ class PlantCore {
   std::optional<Touchdown> end_;
   Counters counters_;
   Vec3 w_I_ = Vec3::Zero();  ///< running integral of thrust acceleration, MCI [m/s]
+  Vec3 omega_I_ = Vec3::Zero();  ///< body rate, MCI axes (acceleration limited)
   bool propellant_exhausted_ = false;
 };
 
