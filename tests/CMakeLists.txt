@@ -27,6 +27,9 @@ add_test(NAME integration.lunar_traj_cli
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/lunar_traj_cli_test.sh $<TARGET_FILE_DIR:lunar-traj>)
 set_tests_properties(integration.lunar_traj_cli PROPERTIES LABELS integration TIMEOUT 120 ENVIRONMENT "${LUNAR_TEST_ENV}")
 lunar_add_test(NAME plant_core_test LABEL unit SOURCES services/plant/plant_core_test.cpp LIBS lunar_plant_core)
+# The plant core does not link the descent library; this test compares the two.
+lunar_add_test(NAME plant_paper_mode_test LABEL unit SOURCES services/plant/paper_mode_test.cpp
+  LIBS lunar_plant_core lunar::descent)
 lunar_add_test(NAME imu_core_test LABEL unit SOURCES services/imu/imu_core_test.cpp services/imu/error_model_test.cpp
   LIBS lunar_imu_core lunar_plant_core)
 lunar_add_test(NAME guidance_core_test LABEL unit SOURCES services/guidance/guidance_core_test.cpp
