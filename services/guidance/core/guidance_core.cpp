@@ -131,6 +131,10 @@ Outputs GuidanceCore::step(std::int64_t t_ns, const Inputs& in) noexcept {
       ++status_.rejected_samples;
       continue;
     }
+    if ((s.status & 1U) == 0U) {  // not VALID (dropout): no increments for that interval
+      ++status_.imu_gaps;
+      continue;
+    }
     if (s.t_ns - s.interval_ns != nav_t_ns_) {
       ++status_.imu_gaps;  // a missed interval: propagate across it with this sample's increments
     }

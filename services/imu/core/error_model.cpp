@@ -173,9 +173,9 @@ Vec3 ImuErrorModel::measure(Triad& t, double dt_s, const Vec3& truth, bool& satu
 
 void ImuErrorModel::apply(double dt_s, const Vec3& dv_true, const Vec3& dtheta_true, Vec3& dv_out, Vec3& dtheta_out,
                           std::uint32_t& status) noexcept {
-  if (ideal_) {
-    dv_out = dv_true;
-    dtheta_out = dtheta_true;
+  if (ideal_) {  // error-free, but an injected bias step still shows
+    dv_out = dv_true + accel_.step * dt_s;
+    dtheta_out = dtheta_true + gyro_.step * dt_s;
     return;
   }
   bool saturated = false;

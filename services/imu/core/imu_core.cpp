@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "lunar/common/constants.hpp"
 #include "lunar/common/errors.hpp"
 #include "lunar/common/schedule.hpp"
 #include "lunar/common/time.hpp"
@@ -20,7 +21,18 @@ ImuCore::ImuCore(const Config& cfg)
       errors_(imu_spec(cfg.scenario.sensors.imu), cfg.scenario.seed * 2 + 1),
       rng_(cfg.scenario.seed * 2 + 2) {
   cfg_.validate();
+  bias_jump_done_.assign(cfg_.scenario.faults.size(), false);
   reset(0);
+}
+
+bool ImuCore::fault_active(const std::string& type, std::int64_t t_ns) const {
+  const double t = ns_to_s(t_ns);
+  for (const auto& f : cfg_.scenario.faults) {
+    if (f.type == type && t >= f.t_s && (f.duration_s <= 0.0 || t < f.t_s + f.duration_s)) {
+      return true;
+    }
+  }
+  return false;
 }
 
 void ImuCore::reset(std::int64_t t0_ns) {
@@ -58,8 +70,26 @@ Outputs ImuCore::step(std::int64_t t_ns, const TruthInput& truth) {
     s.t_ns = t_ns;
     s.interval_ns = t_ns - acc_start_ns_;
     s.status = kStatusValid;
+    for (std::size_t i = 0; i < cfg_.scenario.faults.size(); ++i) {  // bias jumps, once each
+      const auto& f = cfg_.scenario.faults[i];
+      if (f.type == "imu_bias_jump" && !bias_jump_done_[i] && ns_to_s(t_ns) >= f.t_s) {
+        errors_.add_bias(Vec3::Constant(f.gyro_dph * kDegToRad / 3600.0), Vec3::Constant(f.accel_ug * 9.80665e-6));
+        bias_jump_done_[i] = true;
+      }
+    }
     errors_.apply(ns_to_s(s.interval_ns), acc_dv_B_, rotvec_from_quat(acc_q_), s.dv_B_mps, s.dtheta_B_rad, s.status);
     s.compensated = true;  // coning and sculling are in the exact increments the errors act on
+    if (fault_active("imu_dropout", t_ns)) {
+      s.dv_B_mps.setZero();  // the interval is lost: no measurement, flagged
+      s.dtheta_B_rad.setZero();
+      s.status = kStatusDropout;
+    } else if (fault_active("imu_stuck", t_ns)) {
+      s.dv_B_mps = last_imu_.dv_B_mps;  // frozen output
+      s.dtheta_B_rad = last_imu_.dtheta_B_rad;
+      s.status = kStatusValid | kStatusStuck;
+    } else {
+      last_imu_ = s;
+    }
     out.imu = s;
     acc_start_ns_ = t_ns;
     acc_dv_B_.setZero();
@@ -84,7 +114,7 @@ Outputs ImuCore::step(std::int64_t t_ns, const TruthInput& truth) {
       a.valid = a.range_m <= sn.altimeter_max_range_m;
     }
     a.status = a.valid ? kStatusValid : kStatusOutOfRange;
-    if (a.valid && drop < sn.altimeter_dropout_probability) {
+    if (a.valid && (drop < sn.altimeter_dropout_probability || fault_active("altimeter_invalid", t_ns))) {
       a.valid = false;
       a.status = kStatusDropout;
     }

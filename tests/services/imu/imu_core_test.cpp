@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include "lunar/common/constants.hpp"
 #include "lunar/plant/plant_core.hpp"
 
 #include <cmath>
@@ -163,6 +164,34 @@ TEST(ImuCoreTest, Stim300IncrementsCarryErrorsAndRepeatWithTheSeed) {
   }
   EXPECT_GT(err, 0.0);
   EXPECT_NE(oa[10].imu->dv_B_mps, oc[10].imu->dv_B_mps);
+}
+
+}  // namespace
+}  // namespace lunar::imu
+
+namespace lunar::imu {
+namespace {
+
+TEST(ImuCoreTest, InjectedSensorFaultsShowInTheSampleStatus) {
+  Scenario sc;
+  sc.faults.push_back(FaultConfig{"imu_dropout", 1.0, 0.5, 0, 0, 0});
+  sc.faults.push_back(FaultConfig{"imu_stuck", 2.0, 0.5, 0, 0, 0});
+  sc.faults.push_back(FaultConfig{"altimeter_invalid", 3.0, 0.5, 0, 0, 0});
+  sc.faults.push_back(FaultConfig{"imu_bias_jump", 4.0, 0.0, 0, 3600.0, 0});  // 1 deg/s
+  ImuCore core(Config{sc});
+  const auto out = hover(core, sc, 1000);  // 5 s
+  const auto at = [&](double t_s) { return out[static_cast<std::size_t>(t_s * 200) - 1]; };
+  EXPECT_EQ(at(0.5).imu->status, kStatusValid);
+  EXPECT_EQ(at(1.2).imu->status, kStatusDropout);
+  EXPECT_EQ(at(1.2).imu->dv_B_mps, Vec3::Zero());
+  EXPECT_EQ(at(2.2).imu->status, kStatusValid | kStatusStuck);
+  EXPECT_EQ(at(2.2).imu->dv_B_mps, at(2.3).imu->dv_B_mps);
+  EXPECT_EQ(at(2.6).imu->status, kStatusValid);
+  ASSERT_TRUE(at(3.2).altimeter.has_value());
+  EXPECT_FALSE(at(3.2).altimeter->valid);
+  EXPECT_TRUE(at(2.5).altimeter->valid);
+  EXPECT_NEAR(at(3.9).imu->dtheta_B_rad.x(), 0.0, 1e-12);
+  EXPECT_NEAR(at(4.5).imu->dtheta_B_rad.x(), 1.0 * kDegToRad * 0.005, 1e-9);  // ideal IMU + the jump
 }
 
 }  // namespace

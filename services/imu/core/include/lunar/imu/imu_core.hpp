@@ -12,6 +12,8 @@
 #include "lunar/imu/error_model.hpp"
 
 #include <random>
+#include <string>
+#include <vector>
 
 namespace lunar::imu {
 
@@ -64,6 +66,7 @@ struct Outputs {
 /// Status bits (same values as lunar::msg::SensorStatus).
 inline constexpr std::uint32_t kStatusValid = 1;
 inline constexpr std::uint32_t kStatusDropout = 4;
+inline constexpr std::uint32_t kStatusStuck = 8;
 inline constexpr std::uint32_t kStatusOutOfRange = 16;
 
 class ImuCore {
@@ -85,7 +88,10 @@ class ImuCore {
   Vec3 acc_dv_B_ = Vec3::Zero();     ///< accumulated, in the body frame at the IMU interval start
   Quat acc_q_ = Quat::Identity();    ///< attitude increment since the IMU interval start
   std::uint64_t rejected_ = 0;
+  bool fault_active(const std::string& type, std::int64_t t_ns) const;
   ImuErrorModel errors_;
+  std::vector<bool> bias_jump_done_;
+  ImuOutput last_imu_;
   std::mt19937_64 rng_;                          ///< altimeter and velocimeter noise
   std::normal_distribution<double> normal_{0.0, 1.0};
   std::uniform_real_distribution<double> uniform_{0.0, 1.0};
