@@ -16,6 +16,7 @@ imu::TruthInput to_imu(const plant::Truth& t) {
   in.q_IB = t.q_IB;
   in.dv_B_mps = t.dv_B_mps;
   in.dtheta_B_rad = t.dtheta_B_rad;
+  in.contact = t.contact;
   return in;
 }
 
@@ -58,7 +59,8 @@ InprocessResult run_inprocess(const Scenario& sc, void (*progress)(const plant::
       gin.imu[gin.imu_count++] = guidance::ImuInput{s.t_ns, s.interval_ns, s.dv_B_mps, s.dtheta_B_rad, s.status};
     }
     if (so.altimeter) {
-      gin.altimeter = guidance::AltimeterInput{so.altimeter->t_ns, so.altimeter->range_m, so.altimeter->valid};
+      gin.altimeter =
+          guidance::AltimeterInput{so.altimeter->t_ns, so.altimeter->range_m, so.altimeter->valid, so.altimeter->contact};
     }
     if (so.velocimeter) {
       gin.velocimeter = guidance::VelocimeterInput{so.velocimeter->t_ns, so.velocimeter->v_rel_B_mps, so.velocimeter->valid};

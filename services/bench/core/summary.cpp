@@ -80,7 +80,10 @@ nlohmann::json to_json(const RunSummary& s) {
   if (s.touchdown) {
     // How the run ended, whatever the reason: the state a deterministic rerun must reproduce.
     const Touchdown& t = *s.touchdown;
-    j["end"] = {{"reason", t.reason == EndReason::kContact ? "contact" : "time_limit"},
+    const char* reason = t.reason == EndReason::kContact     ? "contact"
+                         : t.reason == EndReason::kTimeLimit ? "time_limit"
+                                                             : "propellant_exhausted";
+    j["end"] = {{"reason", reason},
                 {"time_s", t.time_s},
                 {"altitude_m", t.altitude_m},
                 {"vertical_speed_mps", t.vertical_speed_mps},
@@ -117,6 +120,8 @@ std::string human_summary(const RunSummary& s) {
     os << "miss " << t.miss_distance_m << " m (downrange " << t.downrange_error_m << " m, cross range "
        << t.crossrange_error_m << " m); propellant used " << t.propellant_used_kg << " kg, left "
        << t.propellant_left_kg << " kg" << (t.propellant_exhausted ? " (EXHAUSTED)" : "") << "\n";
+ } else if (s.touchdown && s.touchdown->reason == EndReason::kPropellantExhausted) {
+    os << "PROPELLANT EXHAUSTED at altitude " << s.touchdown->altitude_m << " m, t = " << s.touchdown->time_s << " s\n";
   } else if (s.touchdown) {
     os << "no touchdown: altitude " << s.touchdown->altitude_m << " m at t = " << s.touchdown->time_s << " s\n";
   }

@@ -37,8 +37,10 @@ const char* phase_name(msg::GuidancePhase p) {
 
 Touchdown from_msg(const msg::TouchdownReport& m) {
   Touchdown t;
-  t.reason = m.outcome() == msg::OUTCOME_CONTACT ? EndReason::kContact : EndReason::kTimeLimit;
-  t.propellant_exhausted = m.outcome() == msg::OUTCOME_PROPELLANT_EXHAUSTED;
+  t.reason = m.outcome() == msg::OUTCOME_CONTACT      ? EndReason::kContact
+             : m.outcome() == msg::OUTCOME_TIME_LIMIT ? EndReason::kTimeLimit
+                                                      : EndReason::kPropellantExhausted;
+  t.propellant_exhausted = t.reason == EndReason::kPropellantExhausted;
   t.vertical_speed_mps = m.vertical_speed_mps();
   t.horizontal_speed_mps = m.horizontal_speed_mps();
   t.tilt_deg = m.tilt_deg();

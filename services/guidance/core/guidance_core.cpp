@@ -29,6 +29,7 @@ void GuidanceCore::reset(std::int64_t t0_ns) {
   nav_.mass_kg = s0.mass_kg;
   nav_.altitude_m = moon_.altitude_m(s0.r_I_m);
   status_ = Status{};
+  contact_ = false;
   nav_t_ns_ = t0_ns;
   last_step_ns_ = t0_ns;
   last_thrust_N_ = 0.0;
@@ -70,8 +71,8 @@ Command GuidanceCore::steer(std::int64_t t_ns, const Vec3& v_rel, const Vec3& up
       status_.phase = Phase::kTerminal;
     }
   }
-  if (status_.phase == Phase::kTerminal && altitude <= 0.2) {
-    status_.phase = Phase::kTouchdown;
+  if (status_.phase == Phase::kTerminal && (altitude <= 0.2 || contact_)) {
+    status_.phase = Phase::kTouchdown;  // engine cut on the contact signal (or 0.2 m navigated)
   }
 
   switch (status_.phase) {
@@ -142,6 +143,9 @@ Outputs GuidanceCore::step(std::int64_t t_ns, const Inputs& in) noexcept {
   }
   if (in.altimeter && !std::isfinite(in.altimeter->range_m)) {
     ++status_.rejected_samples;
+  }
+  if (in.altimeter && in.altimeter->contact) {
+    contact_ = true;
   }
   if (in.velocimeter && !in.velocimeter->v_rel_B_mps.allFinite()) {
     ++status_.rejected_samples;

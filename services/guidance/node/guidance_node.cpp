@@ -115,7 +115,7 @@ int run_guidance_node(const dds::ServiceOptions& opts) {
     }
     while (alt_r.peek(alt_msg) && alt_msg.header().sim_time_ns() <= t_g) {
       alt_r.pop(alt_msg);
-      in.altimeter = AltimeterInput{alt_msg.header().sim_time_ns(), alt_msg.range_m(), alt_msg.valid()};
+      in.altimeter = AltimeterInput{alt_msg.header().sim_time_ns(), alt_msg.range_m(), alt_msg.valid(), alt_msg.contact()};
       newest_alt_ns = alt_msg.header().sim_time_ns();
     }
     while (vel_r.peek(vel_msg) && vel_msg.header().sim_time_ns() <= t_g) {

@@ -100,6 +100,7 @@ Outputs ImuCore::step(std::int64_t t_ns, const TruthInput& truth) {
     AltimeterOutput a;
     a.t_ns = t_ns;
     a.beam_B = -Vec3::UnitX();
+    a.contact = truth.contact;
     // Slant range along the beam to the sphere |r + s d| = R (smallest positive root).
     const Vec3 d = truth.q_IB * a.beam_B;
     const double R = moon_.radius_m();

@@ -23,6 +23,7 @@ TruthInput to_core(const msg::TruthState& m) {
   t.q_IB = quat_from_array(m.q_IB());
   t.dv_B_mps = vec_from_array(m.dv_B_mps());
   t.dtheta_B_rad = vec_from_array(m.dtheta_B_rad());
+  t.contact = m.contact();
   return t;
 }
 
@@ -108,6 +109,7 @@ int run_imu_node(const dds::ServiceOptions& opts) {
         a.beam_B(to_array(out.altimeter->beam_B));
         a.valid(out.altimeter->valid);
         a.status(out.altimeter->status);
+        a.contact(out.altimeter->contact);
         ok = alt_w.write(a) && ok;
       }
       if (out.velocimeter) {

@@ -243,7 +243,9 @@ const Truth& PlantCore::step(std::int64_t t_next_ns, const Command& cmd_in) {
   truth_.v_rel_I_mps = moon_.v_rel_I(truth_.r_I_m, truth_.v_I_mps);
   truth_.dv_B_mps = q_start.conjugate() * (w_I_ - w_start);
   truth_.dtheta_B_rad = rotvec_from_quat(q_start.conjugate() * truth_.q_IB);
-  if (!end_ && t_next_ns >= cfg_.scenario.duration_ns) {
+  if (!end_ && propellant_exhausted_) {
+    finish_without_contact(EndReason::kPropellantExhausted);  // the run ends: no engine left
+  } else if (!end_ && t_next_ns >= cfg_.scenario.duration_ns) {
     finish_time_limit();
   }
   return truth_;
@@ -283,9 +285,11 @@ void PlantCore::finish_contact(const Vec3& r_prev, const Vec3& v_prev, double al
   end_ = td;
 }
 
-void PlantCore::finish_time_limit() {
+void PlantCore::finish_time_limit() { finish_without_contact(EndReason::kTimeLimit); }
+
+void PlantCore::finish_without_contact(EndReason reason) {
   Touchdown td;
-  td.reason = EndReason::kTimeLimit;
+  td.reason = reason;
   td.propellant_exhausted = propellant_exhausted_;
   const Vec3 up = truth_.r_I_m.normalized();
   const Vec3 v_rel = truth_.v_rel_I_mps;

@@ -48,9 +48,9 @@ msg::TouchdownReport to_msg(const Touchdown& td, std::int64_t t_ns, std::uint32_
   m.header().sim_time_ns(t_ns);
   m.header().seq(seq);
   m.header().source("plant");
-  m.outcome(td.reason == EndReason::kContact ? msg::OUTCOME_CONTACT
-                                             : (td.propellant_exhausted ? msg::OUTCOME_PROPELLANT_EXHAUSTED
-                                                                        : msg::OUTCOME_TIME_LIMIT));
+  m.outcome(td.reason == EndReason::kContact      ? msg::OUTCOME_CONTACT
+            : td.reason == EndReason::kTimeLimit ? msg::OUTCOME_TIME_LIMIT
+                                                 : msg::OUTCOME_PROPELLANT_EXHAUSTED);
   m.vertical_speed_mps(td.vertical_speed_mps);
   m.horizontal_speed_mps(td.horizontal_speed_mps);
   m.tilt_deg(td.tilt_deg);

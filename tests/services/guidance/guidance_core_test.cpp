@@ -35,7 +35,7 @@ TEST(GuidanceCoreTest, StrapdownNavigationFollowsTruthThroughIgnitionAndGravityT
     }
     const auto& truth = plant.step(t + sc.rates.bus_step_ns, cmd);
     const auto so = sensors.step(truth.t_ns, {truth.t_ns, truth.interval_start_ns, truth.r_I_m, truth.v_I_mps,
-                                              truth.q_IB, truth.dv_B_mps, truth.dtheta_B_rad});
+                                              truth.q_IB, truth.dv_B_mps, truth.dtheta_B_rad, truth.contact});
     if (so.imu) {
       in.imu[in.imu_count++] = ImuInput{so.imu->t_ns, so.imu->interval_ns, so.imu->dv_B_mps, so.imu->dtheta_B_rad, 1};
     }
@@ -73,7 +73,7 @@ TEST(GuidanceCoreTest, PositionErrorAtMatchingTimesIsCentimetres) {
     }
     const auto& truth = plant.step(t + sc.rates.bus_step_ns, cmd);
     const auto so = sensors.step(truth.t_ns, {truth.t_ns, truth.interval_start_ns, truth.r_I_m, truth.v_I_mps,
-                                              truth.q_IB, truth.dv_B_mps, truth.dtheta_B_rad});
+                                              truth.q_IB, truth.dv_B_mps, truth.dtheta_B_rad, truth.contact});
     if (so.imu) {
       in.imu[in.imu_count++] = ImuInput{so.imu->t_ns, so.imu->interval_ns, so.imu->dv_B_mps, so.imu->dtheta_B_rad, 1};
     }

@@ -12,7 +12,7 @@ namespace lunar::imu {
 namespace {
 
 TruthInput from(const plant::Truth& t) {
-  return TruthInput{t.t_ns, t.interval_start_ns, t.r_I_m, t.v_I_mps, t.q_IB, t.dv_B_mps, t.dtheta_B_rad};
+  return TruthInput{t.t_ns, t.interval_start_ns, t.r_I_m, t.v_I_mps, t.q_IB, t.dv_B_mps, t.dtheta_B_rad, t.contact};
 }
 
 TEST(ImuCoreTest, IncrementsOverSeveralBusStepsComposeExactly) {

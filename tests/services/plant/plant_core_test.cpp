@@ -44,8 +44,11 @@ TEST(PlantCoreTest, EngineOffOrbitMatchesKeplerOverOnePeriodAndConservesEnergy) 
   }
   const double ts = ns_to_s(end_ns);
   const Vec3 kepler = Eigen::AngleAxisd(n * ts, Vec3::UnitZ()) * r0;  // circular, equatorial
-  EXPECT_LT((p.truth().r_I_m - kepler).norm(), 1e-3);
-  EXPECT_LT(std::fabs((energy(p.truth()) - e0) / e0), 1e-11);
+  const double closure_m = (p.truth().r_I_m - kepler).norm();
+  const double energy_rel = std::fabs((energy(p.truth()) - e0) / e0);
+  std::printf("one period (%.1f s): position vs Kepler %.3e m, relative energy error %.3e\n", ts, closure_m, energy_rel);
+  EXPECT_LT(closure_m, 1e-3);
+  EXPECT_LT(energy_rel, 1e-12);
   EXPECT_FALSE(p.end().has_value());
 }
 
@@ -207,6 +210,9 @@ TEST(PlantCoreTest, PropellantRunsOutExactlyAndTheEngineStops) {
   EXPECT_DOUBLE_EQ(p.truth().propellant_kg, 0.0);
   EXPECT_NEAR(p.truth().mass_kg, sc.vehicle.dry_mass_kg, 1e-9);
   EXPECT_EQ(p.truth().thrust_N, 0.0);
+  ASSERT_TRUE(p.end().has_value());  // the run ends with "propellant exhausted"
+  EXPECT_EQ(p.end()->reason, EndReason::kPropellantExhausted);
+  EXPECT_NEAR(p.end()->time_s, 1.0 / (sc.vehicle.max_thrust_N / (sc.vehicle.isp_s * kG0_mps2)), 0.01);
 }
 
 TEST(PlantCoreTest, BadCommandsAreCountedAndThePreviousOneKept) {

@@ -10,7 +10,7 @@
 namespace lunar {
 
 /// What ended the run, as the plant saw it.
-enum class EndReason { kContact, kTimeLimit };
+enum class EndReason { kContact, kTimeLimit, kPropellantExhausted };
 
 /// Touchdown record (speeds relative to the surface).
 struct Touchdown {

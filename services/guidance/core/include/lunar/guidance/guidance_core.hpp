@@ -37,6 +37,7 @@ struct AltimeterInput {
   std::int64_t t_ns = 0;
   double range_m = 0.0;
   bool valid = false;
+  bool contact = false;  ///< touchdown probes closed
 };
 
 struct VelocimeterInput {
@@ -110,6 +111,7 @@ class GuidanceCore {
   std::int64_t nav_t_ns_ = 0;
   double last_thrust_N_ = 0.0;
   std::int64_t last_step_ns_ = 0;
+  bool contact_ = false;
 };
 
 }  // namespace lunar::guidance

@@ -31,6 +31,7 @@ struct TruthInput {
   Quat q_IB = Quat::Identity();
   Vec3 dv_B_mps = Vec3::Zero();
   Vec3 dtheta_B_rad = Vec3::Zero();
+  bool contact = false;  ///< the plant's contact flag (touchdown probes)
 };
 
 struct ImuOutput {
@@ -48,6 +49,7 @@ struct AltimeterOutput {
   Vec3 beam_B = -Vec3::UnitX();
   bool valid = false;
   std::uint32_t status = 0;
+  bool contact = false;  ///< touchdown probes closed
 };
 
 struct VelocimeterOutput {

@@ -91,6 +91,7 @@ class PlantCore {
   void finish_contact(const Vec3& r_prev, const Vec3& v_prev, double alt_prev, std::int64_t t_prev_ns,
                       std::int64_t t_ns);
   void finish_time_limit();
+  void finish_without_contact(EndReason reason);
   Command sanitize(const Command& cmd);
 
   Config cfg_;
