@@ -83,20 +83,26 @@ Command GuidanceCore::steer(std::int64_t t_ns, const Vec3& v_rel, const Vec3& up
       break;
     }
     case Phase::kTerminal: {
+      // Vertical channel: track v_down = sqrt(v_td^2 + 2 a h), its deceleration fed forward,
+      // gravity compensated. Horizontal channel: null the surface-relative horizontal velocity,
+      // the tilt it asks for limited to kMaxTiltRad. No dither at the throttle floor: the vertical
+      // demand is clamped at what the engine's minimum thrust gives.
+      constexpr double kMaxTiltRad = 0.5;  // about 29 deg
       const double h = std::max(altitude, 0.0);
       const double v_ref_down = std::sqrt(g.touchdown_speed_mps * g.touchdown_speed_mps + 2.0 * g.terminal_decel_mps2 * h);
-      const Vec3 v_ref = -up * v_ref_down;
-      // Velocity loop with the profile's own deceleration fed forward, gravity compensated.
-      const Vec3 a_cmd = g.velocity_gain_per_s * (v_ref - v_rel) + g.terminal_decel_mps2 * up -
-                         moon_.gravity_I(nav_.r_I_m);
-      double a = a_cmd.norm();
-      c.u_thrust_I = a > 1e-9 ? Vec3(a_cmd / a) : up;
-      if (c.u_thrust_I.dot(up) < 0.0) {  // never thrust toward the ground
-        c.u_thrust_I = up;
-        a = 0.0;
+      const double a_min = veh.max_thrust_N * veh.throttle_min / nav_.mass_kg;
+      double a_up = gravity + g.terminal_decel_mps2 - g.velocity_gain_per_s * (v_ref_down - v_down);
+      a_up = std::clamp(a_up, a_min, a_max);
+      const Vec3 v_h = v_rel + v_down * up;  // v_rel = v_h - v_down up
+      Vec3 a_h = -g.velocity_gain_per_s * v_h;
+      const double a_h_max = a_up * std::tan(kMaxTiltRad);
+      if (a_h.norm() > a_h_max) {
+        a_h *= a_h_max / a_h.norm();
       }
+      const Vec3 a_cmd = a_up * up + a_h;
+      c.u_thrust_I = a_cmd.normalized();
       c.engine_on = true;
-      c.throttle = a * nav_.mass_kg / veh.max_thrust_N;
+      c.throttle = a_cmd.norm() * nav_.mass_kg / veh.max_thrust_N;
       status_.message = "terminal: vertical descent";
       break;
     }
