@@ -337,6 +337,12 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& file) {
     z.velocimeter_bias_mps = s.number("velocimeter_bias_mps", z.velocimeter_bias_mps, -1e3, 1e3);
     z.velocimeter_dropout_probability =
         s.number("velocimeter_dropout_probability", z.velocimeter_dropout_probability, 0.0, 1.0);
+    const double beams = s.number("velocimeter_beams", z.velocimeter_beams, 3.0, 4.0);
+    if (beams != std::floor(beams)) {
+      s.fail(s.field("velocimeter_beams"), fmt_number(beams), "must be 3 or 4");
+    }
+    z.velocimeter_beams = static_cast<int>(beams);
+    z.velocimeter_beam_cant_deg = s.number("velocimeter_beam_cant_deg", z.velocimeter_beam_cant_deg, 1.0, 60.0);
     s.finish();
   }
   {

@@ -1,6 +1,7 @@
 #include "lunar/imu/imu_core.hpp"
 
 #include <cmath>
+#include <numbers>
 
 #include "lunar/common/constants.hpp"
 #include "lunar/common/errors.hpp"
@@ -22,7 +23,67 @@ ImuCore::ImuCore(const Config& cfg)
       rng_(cfg.scenario.seed * 2 + 2) {
   cfg_.validate();
   bias_jump_done_.assign(cfg_.scenario.faults.size(), false);
+  // Beams canted from the -x_B boresight, spread evenly in azimuth.
+  const int n = cfg_.scenario.sensors.velocimeter_beams;
+  const double cant = cfg_.scenario.sensors.velocimeter_beam_cant_deg * kDegToRad;
+  for (int i = 0; i < n; ++i) {
+    const double az = 2.0 * std::numbers::pi * i / n;
+    beams_B_[i] = Vec3(-std::cos(cant), std::sin(cant) * std::cos(az), std::sin(cant) * std::sin(az));
+  }
   reset(0);
+}
+
+namespace {
+/// Distance along the unit direction d from r to the sphere of radius R (nearest hit), or -1.
+double ray_to_sphere(const Vec3& r, const Vec3& d, double R) {
+  const double b = r.dot(d);
+  const double c = r.squaredNorm() - R * R;
+  const double disc = b * b - c;
+  if (disc < 0.0) {
+    return -1.0;
+  }
+  const double s = -b - std::sqrt(disc);
+  return s > 0.0 ? s : -1.0;
+}
+}  // namespace
+
+VelocimeterOutput ImuCore::velocimeter(std::int64_t t_ns, const TruthInput& truth) {
+  const auto& sn = cfg_.scenario.sensors;
+  VelocimeterOutput v;
+  v.t_ns = t_ns;
+  const Vec3 v_rel_B = truth.q_IB.conjugate() * moon_.v_rel_I(truth.r_I_m, truth.v_I_mps);
+  const int n = sn.velocimeter_beams;
+  Eigen::Matrix<double, 4, 3> A = Eigen::Matrix<double, 4, 3>::Zero();
+  Eigen::Vector4d m = Eigen::Vector4d::Zero();
+  int valid = 0;
+  for (int i = 0; i < 4; ++i) {
+    const double noise = normal_(rng_);  // drawn for every beam slot: the streams stay aligned
+    if (i >= n) {
+      continue;
+    }
+    const double range = ray_to_sphere(truth.r_I_m, truth.q_IB * beams_B_[i], moon_.radius_m());
+    if (range < 0.0 || range > sn.velocimeter_max_range_m) {
+      continue;
+    }
+    v.beam_los_mps[i] = beams_B_[i].dot(v_rel_B) + sn.velocimeter_bias_mps + sn.velocimeter_noise_mps * noise;
+    v.beam_valid_mask |= 1U << i;
+    A.row(valid) = beams_B_[i].transpose();
+    m(valid) = v.beam_los_mps[i];
+    ++valid;
+  }
+  const double drop = uniform_(rng_);
+  v.valid = valid >= 3;
+  if (v.valid) {
+    // Least squares over the valid beams (unused rows of A are zero): fixed size, no allocation.
+    const Eigen::Matrix3d AtA = A.transpose() * A;
+    v.v_rel_B_mps = AtA.ldlt().solve(A.transpose() * m);
+  }
+  v.status = v.valid ? kStatusValid : kStatusOutOfRange;
+  if (v.valid && drop < sn.velocimeter_dropout_probability) {
+    v.valid = false;
+    v.status = kStatusDropout;
+  }
+  return v;
 }
 
 bool ImuCore::fault_active(const std::string& type, std::int64_t t_ns) const {
@@ -95,7 +156,6 @@ Outputs ImuCore::step(std::int64_t t_ns, const TruthInput& truth) {
     acc_dv_B_.setZero();
     acc_q_ = Quat::Identity();
   }
-  const double altitude = moon_.altitude_m(truth.r_I_m);
   if (sched.altimeter_due(t_ns)) {
     AltimeterOutput a;
     a.t_ns = t_ns;
@@ -122,22 +182,7 @@ Outputs ImuCore::step(std::int64_t t_ns, const TruthInput& truth) {
     out.altimeter = a;
   }
   if (sched.velocimeter_due(t_ns)) {
-    VelocimeterOutput v;
-    v.t_ns = t_ns;
-    const auto& sn = cfg_.scenario.sensors;
-    const Vec3 noise(normal_(rng_), normal_(rng_), normal_(rng_));
-    const double drop = uniform_(rng_);
-    v.valid = altitude <= sn.velocimeter_max_range_m;
-    if (v.valid) {
-      v.v_rel_B_mps = truth.q_IB.conjugate() * moon_.v_rel_I(truth.r_I_m, truth.v_I_mps) +
-                      Vec3::Constant(sn.velocimeter_bias_mps) + sn.velocimeter_noise_mps * noise;
-    }
-    v.status = v.valid ? kStatusValid : kStatusOutOfRange;
-    if (v.valid && drop < sn.velocimeter_dropout_probability) {
-      v.valid = false;
-      v.status = kStatusDropout;
-    }
-    out.velocimeter = v;
+    out.velocimeter = velocimeter(t_ns, truth);
   }
   return out;
 }

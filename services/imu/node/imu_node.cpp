@@ -119,6 +119,8 @@ int run_imu_node(const dds::ServiceOptions& opts) {
         v.v_rel_B_mps(to_array(out.velocimeter->v_rel_B_mps));
         v.valid(out.velocimeter->valid);
         v.status(out.velocimeter->status);
+        v.beam_los_mps(out.velocimeter->beam_los_mps);
+        v.beam_valid_mask(out.velocimeter->beam_valid_mask);
         ok = vel_w.write(v) && ok;
       }
       if (out.imu) {

@@ -5,6 +5,7 @@
 #include "lunar/common/constants.hpp"
 #include "lunar/plant/plant_core.hpp"
 
+#include <bit>
 #include <cmath>
 #include <vector>
 
@@ -133,7 +134,7 @@ TEST(ImuCoreTest, AltimeterAndVelocimeterErrorsHaveTheirConfiguredStatistics) {
       }
     }
     if (o.velocimeter && o.velocimeter->valid) {
-      vsum += o.velocimeter->v_rel_B_mps.y();
+      vsum += o.velocimeter->v_rel_B_mps.x();
       ++vn;
     }
   }
@@ -142,7 +143,8 @@ TEST(ImuCoreTest, AltimeterAndVelocimeterErrorsHaveTheirConfiguredStatistics) {
   EXPECT_NEAR(mean, 1.0, 4 * 2.0 / std::sqrt(valid));
   EXPECT_NEAR(sd, 2.0, 0.05);
   EXPECT_NEAR(static_cast<double>(dropped) / (valid + dropped), 0.1, 0.01);
-  EXPECT_NEAR(vsum / vn, 0.02, 4 * 0.05 / std::sqrt(vn));
+  // A common line-of-sight bias b on every beam is a velocity bias b / cos(cant) along -x_B.
+  EXPECT_NEAR(vsum / vn, -0.02 / std::cos(20 * kDegToRad), 4 * 0.05 / std::sqrt(vn));
 }
 
 TEST(ImuCoreTest, Stim300IncrementsCarryErrorsAndRepeatWithTheSeed) {
@@ -192,6 +194,56 @@ TEST(ImuCoreTest, InjectedSensorFaultsShowInTheSampleStatus) {
   EXPECT_TRUE(at(2.5).altimeter->valid);
   EXPECT_NEAR(at(3.9).imu->dtheta_B_rad.x(), 0.0, 1e-12);
   EXPECT_NEAR(at(4.5).imu->dtheta_B_rad.x(), 1.0 * kDegToRad * 0.005, 1e-9);  // ideal IMU + the jump
+}
+
+}  // namespace
+}  // namespace lunar::imu
+
+namespace lunar::imu {
+namespace {
+
+TEST(ImuCoreTest, VelocimeterSolvesTheVelocityFromItsBeams) {
+  Scenario sc;
+  sc.sensors.velocimeter_max_range_m = 2000.0;
+  ImuCore core(Config{sc});
+  TruthInput t;
+  t.r_I_m = Vec3(sc.moon.radius_m + 500.0, 0, 0);
+  t.q_IB = Quat::Identity();  // boresight -x_B at nadir: every beam hits
+  t.v_I_mps = MoonModel(sc.moon).omega_I().cross(t.r_I_m) + Vec3(-3.0, 1.5, -0.5);
+  Outputs o;
+  for (std::int64_t k = 1; k * sc.rates.bus_step_ns <= sc.rates.velocimeter_period_ns; ++k) {
+    t.interval_start_ns = (k - 1) * sc.rates.bus_step_ns;
+    t.t_ns = k * sc.rates.bus_step_ns;
+    o = core.step(t.t_ns, t);
+  }
+  ASSERT_TRUE(o.velocimeter && o.velocimeter->valid);
+  EXPECT_EQ(o.velocimeter->beam_valid_mask, 0xFu);
+  EXPECT_LT((o.velocimeter->v_rel_B_mps - Vec3(-3.0, 1.5, -0.5)).norm(), 1e-9);
+  // Each beam saw the line-of-sight component.
+  const Vec3 b0(-std::cos(20 * kDegToRad), std::sin(20 * kDegToRad), 0.0);
+  EXPECT_NEAR(o.velocimeter->beam_los_mps[0], b0.dot(Vec3(-3.0, 1.5, -0.5)), 1e-9);
+}
+
+TEST(ImuCoreTest, VelocimeterNeedsThreeBeamsOnTheSurface) {
+  Scenario sc;
+  sc.sensors.velocimeter_max_range_m = 2000.0;
+  ImuCore core(Config{sc});
+  TruthInput t;
+  t.r_I_m = Vec3(sc.moon.radius_m + 500.0, 0, 0);
+  t.v_I_mps = MoonModel(sc.moon).omega_I().cross(t.r_I_m);
+  // Tilted 80 deg: the boresight grazes the horizon, beams on one side miss the surface.
+  t.q_IB = Quat(Eigen::AngleAxisd(80 * kDegToRad, Vec3::UnitZ()));
+  Outputs o;
+  for (std::int64_t k = 1; k * sc.rates.bus_step_ns <= sc.rates.velocimeter_period_ns; ++k) {
+    t.interval_start_ns = (k - 1) * sc.rates.bus_step_ns;
+    t.t_ns = k * sc.rates.bus_step_ns;
+    o = core.step(t.t_ns, t);
+  }
+  ASSERT_TRUE(o.velocimeter.has_value());
+  const int valid = std::popcount(o.velocimeter->beam_valid_mask);
+  EXPECT_LT(valid, 3);
+  EXPECT_FALSE(o.velocimeter->valid);
+  EXPECT_EQ(o.velocimeter->status, kStatusOutOfRange);
 }
 
 }  // namespace

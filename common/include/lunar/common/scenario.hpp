@@ -96,6 +96,8 @@ struct SensorsConfig {
   double velocimeter_noise_mps = 0.0;           ///< 1-sigma per axis
   double velocimeter_bias_mps = 0.0;            ///< constant, per axis
   double velocimeter_dropout_probability = 0.0;
+  int velocimeter_beams = 4;                    ///< 3 or 4 beams, canted from -x_B
+  double velocimeter_beam_cant_deg = 20.0;
 };
 
 /// Guidance settings.

@@ -11,6 +11,7 @@
 #include "lunar/common/scenario.hpp"
 #include "lunar/imu/error_model.hpp"
 
+#include <array>
 #include <random>
 #include <string>
 #include <vector>
@@ -54,9 +55,11 @@ struct AltimeterOutput {
 
 struct VelocimeterOutput {
   std::int64_t t_ns = 0;
-  Vec3 v_rel_B_mps = Vec3::Zero();
-  bool valid = false;
+  Vec3 v_rel_B_mps = Vec3::Zero();  ///< least-squares solution from the valid beams
+  bool valid = false;               ///< at least three beams valid
   std::uint32_t status = 0;
+  std::array<double, 4> beam_los_mps{};  ///< each beam's line-of-sight velocity
+  std::uint32_t beam_valid_mask = 0;
 };
 
 struct Outputs {
@@ -91,6 +94,8 @@ class ImuCore {
   Quat acc_q_ = Quat::Identity();    ///< attitude increment since the IMU interval start
   std::uint64_t rejected_ = 0;
   bool fault_active(const std::string& type, std::int64_t t_ns) const;
+  VelocimeterOutput velocimeter(std::int64_t t_ns, const TruthInput& truth);
+  std::array<Vec3, 4> beams_B_{};  ///< unit beam directions, body frame
   ImuErrorModel errors_;
   std::vector<bool> bias_jump_done_;
   ImuOutput last_imu_;
