@@ -11,13 +11,8 @@
 namespace lunar::descent {
 namespace {
 
-/// Numerical prediction from the state to the gate speed, central gravity.
-struct Prediction {
-  bool ok = false;
-  Point gate;
-};
-
-Prediction predict(const TargetingInput& in, double N, double psi, double u_gate, double rtol) noexcept {
+/// Descent parameters from the current state, for thrust/mass N and crossing angle psi.
+Params params_from(const TargetingInput& in, double N, double psi) noexcept {
   Params p;
   p.g_mps2 = in.g_mps2;
   p.N_mps2 = N;
@@ -26,6 +21,17 @@ Prediction predict(const TargetingInput& in, double N, double psi, double u_gate
   p.y0_m = in.altitude_m;
   p.psi_rad = psi;
   p.radius_m = in.radius_m;
+  return p;
+}
+
+/// Numerical prediction from the state to the gate speed, central gravity.
+struct Prediction {
+  bool ok = false;
+  Point gate;
+};
+
+Prediction predict(const TargetingInput& in, double N, double psi, double u_gate, double rtol) noexcept {
+  Params p = params_from(in, N, psi);
   p.gravity = Gravity::kCentral;
   p.mu_m3ps2 = in.mu_m3ps2;
   Prediction r;
@@ -37,15 +43,7 @@ Prediction predict(const TargetingInput& in, double N, double psi, double u_gate
 
 /// The advanced closed form (integer tau) from the current state.
 TauSolution closed_form(const TargetingInput& in, double N, double tau, double psi) noexcept {
-  Params p;
-  p.g_mps2 = in.g_mps2;
-  p.N_mps2 = N;
-  p.u0_mps = in.speed_mps;
-  p.alpha0_rad = in.alpha_rad;
-  p.y0_m = in.altitude_m;
-  p.psi_rad = psi;
-  p.radius_m = in.radius_m;
-  return TauSolution(p, tau);
+  return TauSolution(params_from(in, N, psi), tau);
 }
 
 /// Gate altitude on one matrix row: the cells run over final pitch angles (descending); the gate
