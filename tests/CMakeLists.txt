@@ -61,3 +61,5 @@ set_tests_properties(integration.network_isolation PROPERTIES LABELS integration
 if(LUNAR_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
+add_subdirectory(probe)
+add_subdirectory(recorder)

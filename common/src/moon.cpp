@@ -17,8 +17,7 @@ namespace {
 /// Orbit position and velocity in MCI from Keplerian elements.
 void orbit_state(const Scenario& sc, Vec3& r, Vec3& v) {
   const OrbitConfig& o = sc.orbit;
-  const double mu = sc.moon.paper_mode ? sc.moon.paper_g_mps2 * sc.moon.radius_m * sc.moon.radius_m
-                                       : sc.moon.mu_m3ps2;
+  const double mu = sc.moon.paper_mode ? sc.moon.paper_g_mps2 * sc.moon.radius_m * sc.moon.radius_m : sc.moon.mu_m3ps2;
   const double rp = sc.moon.radius_m + o.periapsis_altitude_m;
   const double ra = sc.moon.radius_m + o.apoapsis_altitude_m;
   const double a = 0.5 * (rp + ra);
@@ -81,11 +80,12 @@ SiteError site_error(const MoonModel& moon, const Scenario& sc, const Vec3& r_I_
   Vec3 r0;
   Vec3 v0;
   start_state(sc, r0, v0);
-  const Vec3 site = moon.surface_unit_I(sc.site.lat_deg, sc.site.lon_deg, t_ns);
+  const SiteConfig target = site_at(sc, t_ns);  // after any retarget on the timeline
+  const Vec3 site = moon.surface_unit_I(target.lat_deg, target.lon_deg, t_ns);
   const Vec3 p = r_I_m.normalized();
-  Vec3 n = r0.cross(v0).normalized();          // initial orbit normal
-  n = (n - n.dot(site) * site).normalized();   // cross-range axis, tangent at the site
-  const Vec3 d = n.cross(site);                // downrange axis, along the direction of flight
+  Vec3 n = r0.cross(v0).normalized();         // initial orbit normal
+  n = (n - n.dot(site) * site).normalized();  // cross-range axis, tangent at the site
+  const Vec3 d = n.cross(site);               // downrange axis, along the direction of flight
   const double R = moon.radius_m();
   SiteError e;
   e.miss_distance_m = R * std::atan2(p.cross(site).norm(), p.dot(site));

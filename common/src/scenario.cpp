@@ -6,8 +6,8 @@
 #include <fstream>
 #include <limits>
 #include <set>
-#include <vector>
 #include <sstream>
+#include <vector>
 
 #include "lunar/common/errors.hpp"
 
@@ -33,16 +33,14 @@ class Section {
     }
   }
 
-  [[noreturn]] void fail(const std::string& field, const std::string& value,
-                         const std::string& bound) const {
+  [[noreturn]] void fail(const std::string& field, const std::string& value, const std::string& bound) const {
     throw ConfigError(file_ + ": " + field + " = " + value + ": " + bound);
   }
 
   std::string field(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
 
   /// Number in [lo, hi] (lo_open/hi_open for strict bounds); keeps def when absent.
-  double number(const std::string& key, double def, double lo, double hi, bool lo_open = false,
-                bool hi_open = false) {
+  double number(const std::string& key, double def, double lo, double hi, bool lo_open = false, bool hi_open = false) {
     const YAML::Node n = get(key);
     if (!n) {
       return def;
@@ -65,8 +63,7 @@ class Section {
     return v;
   }
 
-  std::optional<double> optional_number(const std::string& key, double lo, double hi,
-                                        bool lo_open = false) {
+  std::optional<double> optional_number(const std::string& key, double lo, double hi, bool lo_open = false) {
     if (!get(key)) {
       return std::nullopt;
     }
@@ -101,8 +98,7 @@ class Section {
     }
   }
 
-  std::string text(const std::string& key, const std::string& def,
-                   const std::set<std::string>& allowed = {}) {
+  std::string text(const std::string& key, const std::string& def, const std::set<std::string>& allowed = {}) {
     const YAML::Node n = get(key);
     if (!n) {
       return def;
@@ -168,8 +164,8 @@ class Section {
     if (hi == kInf) {
       return std::string("must be ") + (lo_open ? "> " : ">= ") + fmt_number(lo);
     }
-    return std::string("must be in ") + (lo_open ? "(" : "[") + fmt_number(lo) + ", " +
-           fmt_number(hi) + (hi_open ? ")" : "]");
+    return std::string("must be in ") + (lo_open ? "(" : "[") + fmt_number(lo) + ", " + fmt_number(hi) +
+           (hi_open ? ")" : "]");
   }
 
   YAML::Node node_;
@@ -178,12 +174,11 @@ class Section {
   std::set<std::string> used_;
 };
 
-void check_multiple(const Section& s, const std::string& field, std::int64_t period_ns,
-                    std::int64_t base_ns, const std::string& base_name) {
+void check_multiple(const Section& s, const std::string& field, std::int64_t period_ns, std::int64_t base_ns,
+                    const std::string& base_name) {
   if (period_ns % base_ns != 0) {
     s.fail(field, std::to_string(1e9 / static_cast<double>(period_ns)) + " Hz",
-           "period must be a whole multiple of the " + base_name + " (" +
-               std::to_string(base_ns) + " ns)");
+           "period must be a whole multiple of the " + base_name + " (" + std::to_string(base_ns) + " ns)");
   }
 }
 
@@ -205,14 +200,14 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& file) {
   sc.name = top.text("name", "unnamed");
   sc.seed = top.uinteger("seed", 1);
   sc.duration_ns = std::llround(top.number("duration_s", 1200.0, 0.0, 86400.0, true) * 1e9);
+  sc.expect_verdict = top.text("expect_verdict", sc.expect_verdict, {"landed", "crashed", "no_touchdown", "aborted"});
 
   {
     Section s = top.sub("moon");
     sc.moon.mu_m3ps2 = s.number("mu_m3ps2", sc.moon.mu_m3ps2, 0.0, kInf, true);
     sc.moon.radius_m = s.number("radius_m", sc.moon.radius_m, 0.0, kInf, true);
     sc.moon.rotation = s.boolean("rotation", sc.moon.rotation);
-    sc.moon.rotation_rate_radps =
-        s.number("rotation_rate_radps", sc.moon.rotation_rate_radps, -1e-3, 1e-3);
+    sc.moon.rotation_rate_radps = s.number("rotation_rate_radps", sc.moon.rotation_rate_radps, -1e-3, 1e-3);
     sc.moon.paper_mode = s.boolean("paper_mode", sc.moon.paper_mode);
     sc.moon.paper_g_mps2 = s.number("paper_g_mps2", sc.moon.paper_g_mps2, 0.0, 100.0, true);
     s.finish();
@@ -282,7 +277,8 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& file) {
     for (std::size_t i = 0; list && i < list.size(); ++i) {
       Section s(list[i], file, "faults[" + std::to_string(i) + "]");
       FaultConfig f;
-      f.type = s.text("type", "", {"engine_out", "thrust_loss", "imu_dropout", "imu_stuck", "imu_bias_jump", "altimeter_invalid"});
+      f.type = s.text("type", "",
+                      {"engine_out", "thrust_loss", "imu_dropout", "imu_stuck", "imu_bias_jump", "altimeter_invalid"});
       if (f.type.empty()) {
         s.fail(s.field("type"), "<missing>", "must be given");
       }
@@ -331,7 +327,8 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& file) {
     z.altimeter_max_range_m = s.number("altimeter_max_range_m", z.altimeter_max_range_m, 0.0, 1e7, true);
     z.altimeter_noise_m = s.number("altimeter_noise_m", z.altimeter_noise_m, 0.0, 1e4);
     z.altimeter_bias_m = s.number("altimeter_bias_m", z.altimeter_bias_m, -1e4, 1e4);
-    z.altimeter_dropout_probability = s.number("altimeter_dropout_probability", z.altimeter_dropout_probability, 0.0, 1.0);
+    z.altimeter_dropout_probability =
+        s.number("altimeter_dropout_probability", z.altimeter_dropout_probability, 0.0, 1.0);
     z.velocimeter_max_range_m = s.number("velocimeter_max_range_m", z.velocimeter_max_range_m, 0.0, 1e7, true);
     z.velocimeter_noise_mps = s.number("velocimeter_noise_mps", z.velocimeter_noise_mps, 0.0, 1e3);
     z.velocimeter_bias_mps = s.number("velocimeter_bias_mps", z.velocimeter_bias_mps, -1e3, 1e3);
@@ -348,14 +345,69 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& file) {
   {
     Section s = top.sub("guidance");
     GuidanceConfig& g = sc.guidance;
+    g.mode = s.text("mode", g.mode, {"closed_loop", "open_loop"});
     g.ignition_time_s = s.number("ignition_time_s", g.ignition_time_s, 0.0, kInf);
     g.braking_thrust_to_mass_mps2 =
         s.number("braking_thrust_to_mass_mps2", g.braking_thrust_to_mass_mps2, 0.0, 100.0, true);
-    g.terminal_speed_mps = s.number("terminal_speed_mps", g.terminal_speed_mps, 0.0, 2000.0, true);
+    g.open_loop_stop_speed_mps = s.number("open_loop_stop_speed_mps", g.open_loop_stop_speed_mps, 0.0, 100.0, true);
+    g.terminal_speed_mps = s.number("terminal_speed_mps", g.terminal_speed_mps, 0.0, 2000.0);
+    g.predictor = s.text("predictor", g.predictor, {"analytical", "numerical"});
+    g.predictor_calibration_s = s.number("predictor_calibration_s", g.predictor_calibration_s, 0.0, 3600.0);
+    g.gate_altitude_m = s.number("gate_altitude_m", g.gate_altitude_m, 10.0, 20000.0);
+    g.gate_speed_mps = s.number("gate_speed_mps", g.gate_speed_mps, 1.0, 500.0);
+    g.throttle_margin = s.number("throttle_margin", g.throttle_margin, 0.0, 1.0, true);
+    g.max_crossrange_tilt_deg = s.number("max_crossrange_tilt_deg", g.max_crossrange_tilt_deg, 0.0, 60.0);
+    g.corrector_freeze_s = s.number("corrector_freeze_s", g.corrector_freeze_s, 0.0, 600.0);
     g.terminal_decel_mps2 = s.number("terminal_decel_mps2", g.terminal_decel_mps2, 0.0, 50.0, true);
+    g.terminal_max_descent_mps = s.number("terminal_max_descent_mps", g.terminal_max_descent_mps, 0.0, 200.0, true);
     g.touchdown_speed_mps = s.number("touchdown_speed_mps", g.touchdown_speed_mps, 0.0, 20.0, true);
     g.velocity_gain_per_s = s.number("velocity_gain_per_s", g.velocity_gain_per_s, 0.0, 100.0, true);
+    g.position_bandwidth_radps = s.number("position_bandwidth_radps", g.position_bandwidth_radps, 0.0, 10.0, true);
+    g.hold_altitude_m = s.number("hold_altitude_m", g.hold_altitude_m, 0.0, 1000.0);
+    g.hold_radius_m = s.number("hold_radius_m", g.hold_radius_m, 0.0, 1000.0, true);
+    g.max_tilt_deg = s.number("max_tilt_deg", g.max_tilt_deg, 3.0, 60.0);
+    g.cut_altitude_m = s.number("cut_altitude_m", g.cut_altitude_m, 0.0, 10.0);
+    g.abort_altitude_m = s.number("abort_altitude_m", g.abort_altitude_m, 50.0, 200e3);
+    g.imu_timeout_s = s.number("imu_timeout_s", g.imu_timeout_s, 0.0, 60.0, true);
+    g.nav_accel_sigma_mps2 = s.number("nav_accel_sigma_mps2", g.nav_accel_sigma_mps2, 0.0, 10.0, true);
     s.finish();
+  }
+  {
+    Section s = top.sub("handover");
+    sc.handover.position_sigma_m = s.number("position_sigma_m", 0.0, 0.0, 100e3);
+    sc.handover.velocity_sigma_mps = s.number("velocity_sigma_mps", 0.0, 0.0, 1000.0);
+    sc.handover.attitude_sigma_deg = s.number("attitude_sigma_deg", 0.0, 0.0, 10.0);
+    s.finish();
+  }
+  {
+    const YAML::Node list = root["commands"];
+    top.mark("commands");
+    if (list && !list.IsSequence()) {
+      top.fail("commands", "<not a list>", "must be a list of commands");
+    }
+    double prev_t = 0.0;
+    for (std::size_t i = 0; list && i < list.size(); ++i) {
+      Section s(list[i], file, "commands[" + std::to_string(i) + "]");
+      CommandConfig c;
+      c.command = s.text("command", "", {"arm", "descend", "abort", "retarget"});
+      if (c.command.empty()) {
+        s.fail(s.field("command"), "<missing>", "must be given");
+      }
+      c.t_s = s.number("t_s", 0.0, prev_t, 86400.0);
+      prev_t = c.t_s;
+      if (c.command == "retarget") {
+        if (!list[i]["lat_deg"] || !list[i]["lon_deg"]) {
+          s.fail(s.field("lat_deg"), "<missing>", "retarget needs lat_deg and lon_deg");
+        }
+        c.lat_deg = s.number("lat_deg", 0.0, -90.0, 90.0);
+        c.lon_deg = s.number("lon_deg", 0.0, -180.0, 360.0);
+      }
+      s.finish();
+      sc.commands.push_back(c);
+    }
+    if (sc.commands.size() > 32) {
+      top.fail("commands", std::to_string(sc.commands.size()) + " commands", "at most 32");
+    }
   }
   {
     Section s = top.sub("limits");
@@ -363,13 +415,13 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& file) {
     sc.limits.horizontal_speed_mps = s.optional_number("horizontal_speed_mps", 0.0, kInf, true);
     sc.limits.tilt_deg = s.optional_number("tilt_deg", 0.0, 180.0, true);
     sc.limits.miss_distance_m = s.optional_number("miss_distance_m", 0.0, kInf, true);
+    sc.limits.trajectory_error_pct = s.optional_number("trajectory_error_pct", 0.0, 100.0, true);
     s.finish();
   }
   {
     Section s = top.sub("crash");
     sc.crash.vertical_speed_mps = s.number("vertical_speed_mps", sc.crash.vertical_speed_mps, 0.0, kInf, true);
-    sc.crash.horizontal_speed_mps =
-        s.number("horizontal_speed_mps", sc.crash.horizontal_speed_mps, 0.0, kInf, true);
+    sc.crash.horizontal_speed_mps = s.number("horizontal_speed_mps", sc.crash.horizontal_speed_mps, 0.0, kInf, true);
     sc.crash.tilt_deg = s.number("tilt_deg", sc.crash.tilt_deg, 0.0, 180.0, true);
     s.finish();
   }
@@ -379,6 +431,17 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& file) {
              "must be a whole number of bus steps");
   }
   return sc;
+}
+
+SiteConfig site_at(const Scenario& sc, std::int64_t t_ns) {
+  SiteConfig site = sc.site;
+  for (const CommandConfig& c : sc.commands) {
+    if (c.command == "retarget" && std::llround(c.t_s * 1e9) <= t_ns) {
+      site.lat_deg = c.lat_deg;
+      site.lon_deg = c.lon_deg;
+    }
+  }
+  return site;
 }
 
 Scenario load_scenario(const std::string& path) {

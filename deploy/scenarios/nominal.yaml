@@ -1,7 +1,8 @@
 # Nominal descent: a 1.6 t robotic lander from the paper's 100 km circular parking orbit
 # (equatorial, prograde) to a site on the equator, ideal sensors, Moon rotation on.
-# Foundation stage: the ignition time and braking thrust/mass are fixed here; targeting with the
-# descent library (guidance issue) will choose them.
+# Closed loop: the operator arms the guidance and gives the go for descent; targeting picks the
+# ignition point and the thrust/mass, the predictor-corrector flies the braking burn to the
+# terminal gate over the site, the terminal phase lands vertically.
 name: nominal
 seed: 1
 duration_s: 1500
@@ -35,12 +36,18 @@ rates:
 sensors:
   imu: ideal
 guidance:
-  ignition_time_s: 10
-  braking_thrust_to_mass_mps2: 2.9
-  terminal_speed_mps: 40
+  mode: closed_loop
+  predictor: analytical
+  gate_altitude_m: 500
+  gate_speed_mps: 30
+  throttle_margin: 0.85
   terminal_decel_mps2: 0.8
+  terminal_max_descent_mps: 15
   velocity_gain_per_s: 1.0
-  touchdown_speed_mps: 0.8
+  touchdown_speed_mps: 0.6
+commands:
+  - {t_s: 1, command: arm}
+  - {t_s: 2, command: descend}
 limits:
   vertical_speed_mps: 1.0
   horizontal_speed_mps: 0.2

@@ -1,8 +1,7 @@
 #include "lunar/dds/participant.hpp"
 
-#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
-
 #include <cstdlib>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fstream>
 
 #include "lunar/common/errors.hpp"
@@ -49,7 +48,14 @@ Participant::Participant(const ParticipantOptions& opts) : name_(opts.name) {
   if (factory->load_XML_profiles_file(opts.profiles_file) != ReturnCode_t::RETCODE_OK) {
     throw DdsError("cannot load DDS profiles file " + opts.profiles_file);
   }
-  participant_ = factory->create_participant_with_profile(opts.domain_id, opts.profile);
+  // The profile's QoS with the process's name announced in discovery (tools and tests tell the
+  // participants apart by it).
+  eprosima::fastdds::dds::DomainParticipantQos qos;
+  if (factory->get_participant_qos_from_profile(opts.profile, qos) != ReturnCode_t::RETCODE_OK) {
+    throw DdsError("no participant profile " + opts.profile + " in " + opts.profiles_file);
+  }
+  qos.name(opts.name);
+  participant_ = factory->create_participant(opts.domain_id, qos);
   if (participant_ == nullptr) {
     throw DdsError("cannot create participant with profile " + opts.profile + " on domain " +
                    std::to_string(opts.domain_id));
@@ -68,8 +74,7 @@ Participant::~Participant() {
   }
 }
 
-eprosima::fastdds::dds::Topic* Participant::topic(const std::string& name,
-                                                 eprosima::fastdds::dds::TypeSupport type) {
+eprosima::fastdds::dds::Topic* Participant::topic(const std::string& name, eprosima::fastdds::dds::TypeSupport type) {
   std::lock_guard<std::mutex> lock(mutex_);
   if (auto it = topics_.find(name); it != topics_.end()) {
     return it->second;

@@ -23,17 +23,27 @@ imu::TruthInput to_imu(const plant::Truth& t) {
 }  // namespace
 
 InprocessResult run_inprocess(const Scenario& sc, void (*progress)(const plant::Truth&, void*), void* user,
-                              std::uint64_t progress_every) {
+                              std::uint64_t progress_every, std::ostream* trace) {
   plant::PlantCore plant(plant::Config{sc});
   imu::ImuCore sensors(imu::Config{sc});
   guidance::GuidanceCore gnc(guidance::Config{sc});
   const Schedule sched(sc.rates);
+  for (const guidance::OperatorCommand& c : guidance::timeline_commands(sc)) {
+    gnc.enqueue(c);  // the scripted timeline, time-tagged, as lunar-bench sends it
+  }
 
   guidance::Inputs gin;
   plant::Command cmd;
   cmd.u_thrust_I = plant.truth().q_IB * Vec3::UnitX();
   InprocessResult r;
   sensors.step(0, to_imu(plant.truth()));
+  if (trace != nullptr) {
+    *trace
+        << "t_s,phase,altitude_m,speed_mps,v_down_mps,nav_altitude_m,nav_speed_mps,range_to_site_m,alpha_deg,psi_deg,"
+           "N_mps2,throttle,time_to_go_s,gate_altitude_m,wait_range_m,propellant_kg,message\n";
+  }
+  std::int64_t next_trace_ns = 0;
+  guidance::Phase last_phase = guidance::Phase::kCoast;
   while (true) {
     const std::int64_t t = plant.truth().t_ns;
     if (sched.guidance_due(t)) {
@@ -44,6 +54,18 @@ InprocessResult run_inprocess(const Scenario& sc, void (*progress)(const plant::
       cmd.engine_on = out.command.engine_on;
       cmd.throttle = out.command.throttle;
       cmd.u_thrust_I = out.command.u_thrust_I;
+      if (trace != nullptr && (t >= next_trace_ns || out.status.phase != last_phase)) {
+        const plant::Truth& tr = plant.truth();
+        const Vec3 up = tr.r_I_m.normalized();
+        *trace << ns_to_s(t) << ',' << guidance::phase_name(out.status.phase) << ',' << tr.altitude_m << ','
+               << tr.v_rel_I_mps.norm() << ',' << -tr.v_rel_I_mps.dot(up) << ',' << out.status.altitude_m << ','
+               << out.status.speed_mps << ',' << out.status.range_to_site_m << ',' << out.status.alpha_deg << ','
+               << out.status.crossing_angle_deg << ',' << out.status.thrust_to_mass_mps2 << ',' << out.command.throttle
+               << ',' << out.status.time_to_go_s << ',' << out.status.predicted_gate_altitude_m << ','
+               << out.status.wait_range_m << ',' << tr.propellant_kg << ",\"" << out.status.message << "\"\n";
+        next_trace_ns = (t / 1'000'000'000 + 1) * 1'000'000'000;
+        last_phase = out.status.phase;
+      }
     }
     const plant::Truth& truth = plant.step(t + sched.bus_step_ns(), cmd);
     ++r.steps;
@@ -59,11 +81,12 @@ InprocessResult run_inprocess(const Scenario& sc, void (*progress)(const plant::
       gin.imu[gin.imu_count++] = guidance::ImuInput{s.t_ns, s.interval_ns, s.dv_B_mps, s.dtheta_B_rad, s.status};
     }
     if (so.altimeter) {
-      gin.altimeter =
-          guidance::AltimeterInput{so.altimeter->t_ns, so.altimeter->range_m, so.altimeter->valid, so.altimeter->contact};
+      gin.altimeter = guidance::AltimeterInput{so.altimeter->t_ns, so.altimeter->range_m, so.altimeter->valid,
+                                               so.altimeter->contact};
     }
     if (so.velocimeter) {
-      gin.velocimeter = guidance::VelocimeterInput{so.velocimeter->t_ns, so.velocimeter->v_rel_B_mps, so.velocimeter->valid};
+      gin.velocimeter =
+          guidance::VelocimeterInput{so.velocimeter->t_ns, so.velocimeter->v_rel_B_mps, so.velocimeter->valid};
     }
   }
   r.sim_time_s = ns_to_s(plant.truth().t_ns);

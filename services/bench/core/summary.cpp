@@ -18,18 +18,31 @@ void judge_run(RunSummary& s, const Scenario& sc) {
   }
   if (!s.touchdown) {
     s.verdict = Verdict::kNoTouchdown;
+    for (const CommandConfig& c : sc.commands) {
+      if (c.command == "abort" && c.t_s <= s.sim_time_s) {
+        s.verdict = Verdict::kAborted;
+      }
+    }
     s.limits = check_limits(nullptr, sc.limits);
     return;
   }
   s.verdict = judge(*s.touchdown, sc.crash);
   s.limits = check_limits(&*s.touchdown, sc.limits);
+  // An abort on the timeline that did not end in a landing is an aborted run.
+  if (s.verdict != Verdict::kLanded) {
+    for (const CommandConfig& c : sc.commands) {
+      if (c.command == "abort" && c.t_s <= s.sim_time_s) {
+        s.verdict = Verdict::kAborted;
+      }
+    }
+  }
 }
 
-int exit_code(const RunSummary& s) {
+int exit_code(const RunSummary& s, const std::string& expect_verdict) {
   if (s.verdict == Verdict::kFailed) {
     return kExitServiceFailed;
   }
-  bool pass = s.verdict == Verdict::kLanded;
+  bool pass = verdict_name(s.verdict) == expect_verdict;
   for (const auto& l : s.limits) {
     pass = pass && l.pass;
   }
@@ -37,7 +50,9 @@ int exit_code(const RunSummary& s) {
 }
 
 namespace {
-nlohmann::json number_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+nlohmann::json number_or_null(double v) {
+  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
+}
 }  // namespace
 
 nlohmann::json to_json(const RunSummary& s) {
@@ -49,7 +64,8 @@ nlohmann::json to_json(const RunSummary& s) {
   j["domain_id"] = s.domain_id;
   j["processes"] = nlohmann::json::array();
   for (const auto& p : s.processes) {
-    j["processes"].push_back({{"name", p.name}, {"pid", p.pid},
+    j["processes"].push_back({{"name", p.name},
+                              {"pid", p.pid},
                               {"exit_code", p.exit_code ? nlohmann::json(*p.exit_code) : nlohmann::json(nullptr)}});
   }
   j["sim_time_s"] = s.sim_time_s;
@@ -111,8 +127,8 @@ std::string human_summary(const RunSummary& s) {
     os << ": " << s.message;
   }
   os << "\n";
-  os << "sim " << s.sim_time_s << " s in " << s.run_wall_time_s << " s wall (real-time factor "
-     << real_time_factor(s) << "), " << s.steps << " steps; " << s.wall_time_s << " s with start-up and shut-down\n";
+  os << "sim " << s.sim_time_s << " s in " << s.run_wall_time_s << " s wall (real-time factor " << real_time_factor(s)
+     << "), " << s.steps << " steps; " << s.wall_time_s << " s with start-up and shut-down\n";
   if (s.touchdown && s.touchdown->reason == EndReason::kContact) {
     const Touchdown& t = *s.touchdown;
     os << "touchdown at t = " << t.time_s << " s: vertical " << t.vertical_speed_mps << " m/s, horizontal "
@@ -120,7 +136,7 @@ std::string human_summary(const RunSummary& s) {
     os << "miss " << t.miss_distance_m << " m (downrange " << t.downrange_error_m << " m, cross range "
        << t.crossrange_error_m << " m); propellant used " << t.propellant_used_kg << " kg, left "
        << t.propellant_left_kg << " kg" << (t.propellant_exhausted ? " (EXHAUSTED)" : "") << "\n";
- } else if (s.touchdown && s.touchdown->reason == EndReason::kPropellantExhausted) {
+  } else if (s.touchdown && s.touchdown->reason == EndReason::kPropellantExhausted) {
     os << "PROPELLANT EXHAUSTED at altitude " << s.touchdown->altitude_m << " m, t = " << s.touchdown->time_s << " s\n";
   } else if (s.touchdown) {
     os << "no touchdown: altitude " << s.touchdown->altitude_m << " m at t = " << s.touchdown->time_s << " s\n";

@@ -24,13 +24,20 @@ namespace fs = std::filesystem;
 
 const char* phase_name(msg::GuidancePhase p) {
   switch (p) {
-    case msg::PHASE_COAST: return "coast";
-    case msg::PHASE_IGNITION_WAIT: return "ignition-wait";
-    case msg::PHASE_BRAKING: return "braking";
-    case msg::PHASE_TERMINAL: return "terminal";
-    case msg::PHASE_TOUCHDOWN: return "touchdown";
-    case msg::PHASE_ABORT: return "abort";
-    case msg::PHASE_FAULT: return "fault";
+    case msg::PHASE_COAST:
+      return "coast";
+    case msg::PHASE_IGNITION_WAIT:
+      return "ignition-wait";
+    case msg::PHASE_BRAKING:
+      return "braking";
+    case msg::PHASE_TERMINAL:
+      return "terminal";
+    case msg::PHASE_TOUCHDOWN:
+      return "touchdown";
+    case msg::PHASE_ABORT:
+      return "abort";
+    case msg::PHASE_FAULT:
+      return "fault";
   }
   return "?";
 }
@@ -108,6 +115,7 @@ int run_inprocess_mode(const RunOptions& opts, const Scenario& sc, RunSummary& s
     Progress* p;
     std::chrono::steady_clock::time_point t0;
   } ctx{&progress, t0};
+  std::ofstream trace(std::filesystem::path(s.out_dir) / "guidance_trace.csv");
   const InprocessResult r = run_inprocess(
       sc,
       [](const plant::Truth& t, void* u) {
@@ -115,7 +123,7 @@ int run_inprocess_mode(const RunOptions& opts, const Scenario& sc, RunSummary& s
         const double w = wall_s(c->t0);
         c->p->show(ns_to_s(t.t_ns), t.altitude_m, t.v_rel_I_mps.norm(), "-", w > 0 ? ns_to_s(t.t_ns) / w : 0.0);
       },
-      &ctx, 2000);
+      &ctx, 2000, &trace);
   progress.end();
   s.wall_time_s = wall_s(t0);
   s.run_wall_time_s = s.wall_time_s;
@@ -126,7 +134,7 @@ int run_inprocess_mode(const RunOptions& opts, const Scenario& sc, RunSummary& s
   judge_run(s, sc);
   s.message = s.verdict == Verdict::kCrashed ? "the lander CRASHED" : "";
   write_outputs(s, opts);
-  return exit_code(s);
+  return exit_code(s, sc.expect_verdict);
 }
 
 }  // namespace
@@ -144,9 +152,8 @@ int run_bench(const RunOptions& opts, ProcessLauncher& launcher) {
   s.mode = opts.realtime ? "realtime" : "lockstep";
   s.domain_id = dds::resolve_domain_id(opts.domain_id);
   const std::string profiles = opts.profiles_file.empty() ? dds::default_profiles_file() : opts.profiles_file;
-  const std::uint64_t run_id =
-      (static_cast<std::uint64_t>(::getpid()) << 32) ^
-      static_cast<std::uint64_t>(std::chrono::system_clock::now().time_since_epoch().count());
+  const std::uint64_t run_id = (static_cast<std::uint64_t>(::getpid()) << 32) ^
+                               static_cast<std::uint64_t>(std::chrono::system_clock::now().time_since_epoch().count());
 
   dds::Waker waker;
   dds::ShutdownSignal shutdown(&waker);
@@ -224,13 +231,21 @@ int run_bench(const RunOptions& opts, ProcessLauncher& launcher) {
       summary.message = "the lander CRASHED";
     }
     write_outputs(summary, opts);
-    return exit_code(summary);
+    return exit_code(summary, sc.expect_verdict);
   };
 
   for (const auto& n : names) {
-    std::vector<std::string> argv = {bin_dir + "/lunar-" + n, "--scenario", opts.scenario_file,
-                                     "--domain", std::to_string(s.domain_id), "--profiles", profiles,
-                                     "--out", s.out_dir, "--run-id", std::to_string(run_id)};
+    std::vector<std::string> argv = {bin_dir + "/lunar-" + n,
+                                     "--scenario",
+                                     opts.scenario_file,
+                                     "--domain",
+                                     std::to_string(s.domain_id),
+                                     "--profiles",
+                                     profiles,
+                                     "--out",
+                                     s.out_dir,
+                                     "--run-id",
+                                     std::to_string(run_id)};
     if (opts.realtime) {
       argv.push_back("--realtime");
     }
@@ -272,7 +287,8 @@ int run_bench(const RunOptions& opts, ProcessLauncher& launcher) {
       if (it == last_hb.end()) {
         m += (m.empty() ? "" : "; ") + n + ": no heartbeat";
       } else if (it->second.state() != msg::PROC_READY && it->second.state() != msg::PROC_RUNNING) {
-        m += (m.empty() ? "" : "; ") + n + ": " + (it->second.info().size() == 0 ? std::string("not ready") : it->second.info().to_string());
+        m += (m.empty() ? "" : "; ") + n + ": " +
+             (it->second.info().size() == 0 ? std::string("not ready") : it->second.info().to_string());
       }
     }
     return m;
@@ -295,21 +311,41 @@ int run_bench(const RunOptions& opts, ProcessLauncher& launcher) {
     return finish(Verdict::kFailed, dead);
   }
   if (const std::string m = not_ready(); !m.empty()) {
-    return finish(Verdict::kFailed, "discovery timed out after " + std::to_string(static_cast<int>(opts.discovery_timeout_s)) +
-                                        " s: " + m);
+    return finish(Verdict::kFailed, "discovery timed out after " +
+                                        std::to_string(static_cast<int>(opts.discovery_timeout_s)) + " s: " + m);
   }
   spdlog::info("all services ready after {:.2f} s; run id {}", wall_s(t0), run_id);
 
+  // The scenario's command timeline, time-tagged (header.sim_time_ns = execution time), before
+  // START: guidance queues them and runs no cycle before START, so a lockstep run stays
+  // deterministic.
+  std::uint32_t control_seq = 0;
+  for (const CommandConfig& c : sc.commands) {
+    msg::BenchControl m;
+    m.header().source("bench");
+    m.header().seq(++control_seq);
+    m.header().sim_time_ns(s_to_ns(c.t_s));
+    m.command(c.command == "arm"       ? msg::CMD_ARM
+              : c.command == "descend" ? msg::CMD_DESCEND
+              : c.command == "abort"   ? msg::CMD_ABORT
+                                       : msg::CMD_RETARGET);
+    m.lat_deg(c.lat_deg);
+    m.lon_deg(c.lon_deg);
+    m.run_id(run_id);
+    control_w.write(m);
+    spdlog::info("command {} for t = {:.3f} s sent", c.command, c.t_s);
+  }
   msg::BenchControl start;
   start.header().source("bench");
-  start.header().seq(1);
+  start.header().seq(++control_seq);
   start.command(msg::CMD_START);
   start.run_id(run_id);
   control_w.write(start);
 
   // Run: until the plant reports the end, a service dies, or the wall-clock limit.
-  const double run_timeout = opts.run_timeout_s > 0.0 ? opts.run_timeout_s
-                                                      : std::max(120.0, ns_to_s(sc.duration_ns) * (opts.realtime ? 1.5 : 1.0) + 60.0);
+  const double run_timeout = opts.run_timeout_s > 0.0
+                                 ? opts.run_timeout_s
+                                 : std::max(120.0, ns_to_s(sc.duration_ns) * (opts.realtime ? 1.5 : 1.0) + 60.0);
   const auto run_t0 = std::chrono::steady_clock::now();
   Progress progress(opts.progress);
   std::optional<Touchdown> td;
@@ -377,7 +413,7 @@ int run_bench(const RunOptions& opts, ProcessLauncher& launcher) {
   // Steps and overruns: the plant's final heartbeat is the authority; wait for it briefly.
   msg::BenchControl stop;
   stop.header().source("bench");
-  stop.header().seq(2);
+  stop.header().seq(++control_seq);
   stop.command(msg::CMD_STOP);
   stop.run_id(run_id);
   control_w.write(stop);

@@ -2,177 +2,614 @@
 
 #include <algorithm>
 #include <cmath>
+#include <random>
 
 #include "lunar/common/constants.hpp"
 #include "lunar/common/errors.hpp"
 #include "lunar/common/time.hpp"
 
 namespace lunar::guidance {
+namespace {
+
+constexpr std::uint32_t kImuValid = 1U;
+const Vec3 kAltimeterBeam_B = -Vec3::UnitX();  // the altimeter looks along the thrust axis, down
+
+NavConfig nav_config(const Scenario& sc) {
+  NavConfig n;
+  n.accel_sigma_mps2 = sc.guidance.nav_accel_sigma_mps2;
+  n.altimeter_sigma_m = sc.sensors.altimeter_noise_m;
+  n.altimeter_bias_m = sc.sensors.altimeter_bias_m;
+  n.altimeter_max_range_m = sc.sensors.altimeter_max_range_m;
+  n.velocimeter_sigma_mps = sc.sensors.velocimeter_noise_mps;
+  n.velocimeter_bias_mps = sc.sensors.velocimeter_bias_mps;
+  return n;
+}
+
+Predictor make_predictor(const Scenario& sc) {
+  const MoonConfig& m = sc.moon;
+  const double g = m.paper_mode ? m.paper_g_mps2 : m.mu_m3ps2 / (m.radius_m * m.radius_m);
+  return Predictor(sc.guidance.predictor == "numerical" ? PredictorKind::kNumerical : PredictorKind::kAnalytical, g,
+                   m.radius_m, m.mu_m3ps2, m.paper_mode, sc.guidance.gate_speed_mps);
+}
+
+}  // namespace
+
+const char* phase_name(Phase p) {
+  switch (p) {
+    case Phase::kCoast:
+      return "coast";
+    case Phase::kIgnitionWait:
+      return "ignition_wait";
+    case Phase::kBraking:
+      return "braking";
+    case Phase::kTerminal:
+      return "terminal";
+    case Phase::kTouchdown:
+      return "touchdown";
+    case Phase::kAbort:
+      return "abort";
+    case Phase::kFault:
+      return "fault";
+  }
+  return "?";
+}
+
+std::vector<OperatorCommand> timeline_commands(const Scenario& sc) {
+  std::vector<OperatorCommand> out;
+  for (const CommandConfig& c : sc.commands) {
+    OperatorCommand o;
+    o.t_ns = s_to_ns(c.t_s);
+    o.lat_deg = c.lat_deg;
+    o.lon_deg = c.lon_deg;
+    o.type = c.command == "arm"       ? OperatorCommandType::kArm
+             : c.command == "descend" ? OperatorCommandType::kDescend
+             : c.command == "abort"   ? OperatorCommandType::kAbort
+                                      : OperatorCommandType::kRetarget;
+    out.push_back(o);
+  }
+  return out;
+}
+
+/// Local geometry of one cycle, from the navigation state.
+struct GuidanceCore::Frame {
+  Vec3 up;
+  Vec3 v_rel;
+  Vec3 v_h;
+  double speed = 0.0;
+  double v_down = 0.0;
+  double altitude = 0.0;
+  double gravity = 0.0;
+  double a_max = 0.0;  ///< thrust/mass at full throttle
+  double a_min = 0.0;  ///< at minimum throttle
+  Vec3 site;           ///< unit vector of the site (at t + time to go)
+  Vec3 toward;         ///< horizontal unit vector toward the site
+  Vec3 normal;         ///< normal of the vertical plane through the site (up x toward)
+  double range = 0.0;  ///< along the surface to the site
+  double psi = 0.0;    ///< crossing angle: horizontal velocity against toward, signed about up
+  double alpha = 0.0;  ///< velocity pitch from the local vertical
+  // The same for the inertial velocity: the braking burn is flown and predicted in MCI, where
+  // the descent library's equations (central gravity, thrust against the velocity) hold exactly;
+  // relative to the rotating surface, Coriolis (2 w v, about 0.5 % of g in orbit) would bias them.
+  Vec3 v_I_hat;
+  double speed_I = 0.0;
+  double alpha_I = 0.0;
+  double psi_I = 0.0;
+};
 
 void Config::validate() const {
   if (scenario.rates.guidance_period_ns % scenario.rates.imu_period_ns != 0) {
     throw ConfigError(scenario.file + ": rates.guidance_hz: period must be a multiple of the IMU period");
   }
+  if (scenario.vehicle.max_thrust_N * scenario.vehicle.throttle_min /
+          (scenario.vehicle.dry_mass_kg + scenario.vehicle.propellant_kg) >
+      scenario.guidance.terminal_decel_mps2 + 10.0) {
+    throw ConfigError(scenario.file + ": vehicle.throttle_min: the minimum thrust cannot be held near touchdown");
+  }
 }
 
-GuidanceCore::GuidanceCore(const Config& cfg) : cfg_(cfg), moon_(cfg.scenario.moon) {
+GuidanceCore::GuidanceCore(const Config& cfg)
+    : cfg_(cfg),
+      moon_(cfg.scenario.moon),
+      nav_(moon_, nav_config(cfg.scenario)),
+      predictor_(make_predictor(cfg.scenario)) {
   cfg_.validate();
+  targeting_cfg_.gate_altitude_m = cfg_.scenario.guidance.gate_altitude_m;
+  targeting_cfg_.gate_speed_mps = cfg_.scenario.guidance.gate_speed_mps;
   reset(0);
 }
 
 void GuidanceCore::reset(std::int64_t t0_ns) {
-  const VehicleState s0 = initial_state(cfg_.scenario);  // the handover state (exact: ideal)
-  nav_ = Nav{};
-  nav_.r_I_m = s0.r_I_m;
-  nav_.v_I_mps = s0.v_I_mps;
-  nav_.q_IB = s0.q_IB;
-  nav_.mass_kg = s0.mass_kg;
-  nav_.altitude_m = moon_.altitude_m(s0.r_I_m);
+  const Scenario& sc = cfg_.scenario;
+  const VehicleState s0 = initial_state(sc);
+  // The handover: the scenario's state with ground tracking's dispersion, seeded.
+  std::mt19937_64 rng(sc.seed ^ 0x68616e646f766572ULL);  // "handover"
+  std::normal_distribution<double> normal(0.0, 1.0);
+  Vec3 dr(normal(rng), normal(rng), normal(rng));
+  Vec3 dv(normal(rng), normal(rng), normal(rng));
+  Vec3 dq(normal(rng), normal(rng), normal(rng));
+  const auto& h = sc.handover;
+  nav_.init(t0_ns, s0.r_I_m + h.position_sigma_m * dr, s0.v_I_mps + h.velocity_sigma_mps * dv,
+            (s0.q_IB * quat_from_rotvec(h.attitude_sigma_deg * kDegToRad * dq)).normalized(), h.position_sigma_m,
+            h.velocity_sigma_mps);
+  mass_kg_ = s0.mass_kg;
   status_ = Status{};
+  flight_phase_ = Phase::kCoast;
+  open_loop_ = sc.guidance.mode == "open_loop";
   contact_ = false;
-  nav_t_ns_ = t0_ns;
   last_step_ns_ = t0_ns;
+  last_imu_ns_ = t0_ns;
   last_thrust_N_ = 0.0;
+  last_u_thrust_I_ = s0.q_IB * Vec3::UnitX();
+  site_lat_deg_ = sc.site.lat_deg;
+  site_lon_deg_ = sc.site.lon_deg;
+  N_cmd_ = 0.0;
+  a_lat_ = 0.0;
+  t_go_s_ = 0.0;
+  corrector_frozen_ = false;
+  pending_count_ = 0;
+  burn_done_ = false;
+  abort_powered_ = false;
+  abort_target_m_ = 0.0;
+  last_verdict_ = descent::TargetingVerdict::kUnreachable;
 }
 
-void GuidanceCore::propagate(const ImuInput& s) noexcept {
-  const double dt = ns_to_s(s.interval_ns);
-  const Vec3 dv_I = nav_.q_IB * s.dv_B_mps;  // increments are in the body frame at interval start
-  nav_.q_IB = (nav_.q_IB * quat_from_rotvec(s.dtheta_B_rad)).normalized();
-  const Vec3 r0 = nav_.r_I_m;
-  const Vec3 v0 = nav_.v_I_mps;
-  const Vec3 g0 = moon_.gravity_I(r0);
-  const Vec3 r_pred = r0 + v0 * dt + 0.5 * (dv_I + g0 * dt) * dt;
-  const Vec3 g1 = moon_.gravity_I(r_pred);
-  nav_.v_I_mps = v0 + dv_I + 0.5 * (g0 + g1) * dt;
-  nav_.r_I_m = r0 + 0.5 * (v0 + nav_.v_I_mps) * dt;
-  nav_t_ns_ = s.t_ns;
+bool GuidanceCore::enqueue(const OperatorCommand& c) noexcept {
+  const bool site_ok = c.type != OperatorCommandType::kRetarget ||
+                       (std::isfinite(c.lat_deg) && std::isfinite(c.lon_deg) && std::fabs(c.lat_deg) <= 90.0);
+  if (pending_count_ >= pending_.size() || !site_ok) {
+    ++status_.rejected_commands;
+    return false;
+  }
+  // Keep the queue in execution order (stable for equal times).
+  std::size_t i = pending_count_;
+  while (i > 0 && pending_[i - 1].t_ns > c.t_ns) {
+    pending_[i] = pending_[i - 1];
+    --i;
+  }
+  pending_[i] = c;
+  ++pending_count_;
+  return true;
 }
 
-Command GuidanceCore::steer(std::int64_t t_ns, const Vec3& v_rel, const Vec3& up, double altitude) noexcept {
-  const auto& g = cfg_.scenario.guidance;
-  const auto& veh = cfg_.scenario.vehicle;
-  const double speed = v_rel.norm();
-  const double gravity = moon_.gravity_I(nav_.r_I_m).norm();
-  const double a_max = veh.max_thrust_N * veh.throttle_max / std::max(nav_.mass_kg, 1.0);
-  const double v_down = -v_rel.dot(up);
+PredictorState GuidanceCore::predictor_state(const Frame& f) const noexcept {
+  PredictorState s;
+  s.altitude_m = f.altitude;
+  s.speed_mps = f.speed_I;
+  s.alpha_rad = f.alpha_I;
+  s.psi_rad = f.psi_I;
+  return s;
+}
+
+bool GuidanceCore::retarget_reachable(const Frame& f, double lat_deg, double lon_deg, std::int64_t t_ns) noexcept {
+  if (flight_phase_ != Phase::kBraking) {
+    return flight_phase_ == Phase::kCoast || flight_phase_ == Phase::kIgnitionWait;
+  }
+  const Vec3 site = moon_.surface_unit_I(lat_deg, lon_deg, t_ns + s_to_ns(t_go_s_));
+  const double range = moon_.radius_m() * std::atan2(f.up.cross(site).norm(), f.up.dot(site));
+  const double N_hi = cfg_.scenario.guidance.throttle_margin * f.a_max;
+  const double N_lo = std::max(f.a_min, 1.05 * f.gravity);
+  PredictorState s = predictor_state(f);
+  const RangeSolution sol = predictor_.solve_range(s, range, N_lo, N_hi);
+  return sol.saturated == 0 && sol.prediction.ok &&
+         sol.prediction.altitude_m > 0.5 * cfg_.scenario.guidance.gate_altitude_m;
+}
+
+void GuidanceCore::execute_commands(std::int64_t t_ns, const Frame& f) noexcept {
+  std::size_t done = 0;
+  while (done < pending_count_ && pending_[done].t_ns <= t_ns) {
+    const OperatorCommand& c = pending_[done++];
+    switch (c.type) {
+      case OperatorCommandType::kArm:
+        if (flight_phase_ == Phase::kCoast && !open_loop_) {
+          status_.armed = true;
+          flight_phase_ = Phase::kIgnitionWait;
+        } else {
+          ++status_.rejected_commands;  // armed already, or flying
+        }
+        break;
+      case OperatorCommandType::kDescend:
+        if (status_.armed && flight_phase_ == Phase::kIgnitionWait) {
+          status_.descent_authorised = true;
+        } else {
+          ++status_.rejected_commands;  // not armed
+        }
+        break;
+      case OperatorCommandType::kAbort:
+        if (flight_phase_ != Phase::kTouchdown && flight_phase_ != Phase::kAbort) {
+          abort_powered_ = flight_phase_ == Phase::kBraking || flight_phase_ == Phase::kTerminal;
+          abort_target_m_ = std::max(cfg_.scenario.guidance.abort_altitude_m, f.altitude);
+          flight_phase_ = Phase::kAbort;
+        } else {
+          ++status_.rejected_commands;
+        }
+        break;
+      case OperatorCommandType::kRetarget:
+        if (retarget_reachable(f, c.lat_deg, c.lon_deg, t_ns)) {
+          site_lat_deg_ = c.lat_deg;
+          site_lon_deg_ = c.lon_deg;
+        } else {
+          ++status_.rejected_commands;
+          status_.message = "retarget rejected: out of reach";
+        }
+        break;
+    }
+  }
+  for (std::size_t i = done; i < pending_count_; ++i) {
+    pending_[i - done] = pending_[i];
+  }
+  pending_count_ -= done;
+}
+
+Command GuidanceCore::thrust(const Vec3& a_cmd_I, const Frame& f, double tilt_limit_rad) noexcept {
+  // a_cmd = vertical + horizontal; the horizontal part is limited to the tilt limit.
+  const double a_up = a_cmd_I.dot(f.up);
+  Vec3 a_h = a_cmd_I - a_up * f.up;
+  const double a_h_max = std::max(a_up, 0.0) * std::tan(tilt_limit_rad);
+  if (a_h.norm() > a_h_max) {
+    a_h *= a_h_max / a_h.norm();
+  }
+  const Vec3 a = a_up * f.up + a_h;
   Command c;
-  c.u_thrust_I = speed > 1e-6 ? Vec3(-v_rel / speed) : up;
-
-  if (status_.phase == Phase::kCoast && ns_to_s(t_ns) >= g.ignition_time_s) {
-    status_.phase = Phase::kBraking;
-  }
-  if (status_.phase == Phase::kBraking) {
-    const bool slow = speed < g.terminal_speed_mps;
-    // Safety net: switch early when the vertical speed could no longer be stopped in time.
-    const bool must_stop = v_down > 0.0 && a_max > gravity &&
-                           altitude < 1.5 * v_down * v_down / (2.0 * (a_max - gravity));
-    if (slow || must_stop) {
-      status_.phase = Phase::kTerminal;
-    }
-  }
-  if (status_.phase == Phase::kTerminal && (altitude <= 0.2 || contact_)) {
-    status_.phase = Phase::kTouchdown;  // engine cut on the contact signal (or 0.2 m navigated)
-  }
-
-  switch (status_.phase) {
-    case Phase::kBraking: {
-      c.engine_on = true;
-      c.throttle = g.braking_thrust_to_mass_mps2 * nav_.mass_kg / veh.max_thrust_N;
-      status_.message = "braking: gravity turn";
-      break;
-    }
-    case Phase::kTerminal: {
-      // Vertical channel: track v_down = sqrt(v_td^2 + 2 a h), its deceleration fed forward,
-      // gravity compensated. Horizontal channel: null the surface-relative horizontal velocity,
-      // the tilt it asks for limited to kMaxTiltRad. No dither at the throttle floor: the vertical
-      // demand is clamped at what the engine's minimum thrust gives.
-      constexpr double kMaxTiltRad = 0.5;  // about 29 deg
-      const double h = std::max(altitude, 0.0);
-      const double v_ref_down = std::sqrt(g.touchdown_speed_mps * g.touchdown_speed_mps + 2.0 * g.terminal_decel_mps2 * h);
-      const double a_min = veh.max_thrust_N * veh.throttle_min / nav_.mass_kg;
-      double a_up = gravity + g.terminal_decel_mps2 - g.velocity_gain_per_s * (v_ref_down - v_down);
-      a_up = std::clamp(a_up, a_min, a_max);
-      const Vec3 v_h = v_rel + v_down * up;  // v_rel = v_h - v_down up
-      Vec3 a_h = -g.velocity_gain_per_s * v_h;
-      const double a_h_max = a_up * std::tan(kMaxTiltRad);
-      if (a_h.norm() > a_h_max) {
-        a_h *= a_h_max / a_h.norm();
-      }
-      const Vec3 a_cmd = a_up * up + a_h;
-      c.u_thrust_I = a_cmd.normalized();
-      c.engine_on = true;
-      c.throttle = a_cmd.norm() * nav_.mass_kg / veh.max_thrust_N;
-      status_.message = "terminal: vertical descent";
-      break;
-    }
-    case Phase::kTouchdown:
-      c.engine_on = false;
-      c.u_thrust_I = up;
-      status_.message = "touchdown: engine cut";
-      break;
-    default:
-      c.engine_on = false;
-      status_.message = "coast";
-      break;
-  }
-  if (c.engine_on) {
-    c.throttle = std::clamp(c.throttle, veh.throttle_min, veh.throttle_max);
-  } else {
-    c.throttle = 0.0;
-  }
+  c.engine_on = true;
+  c.u_thrust_I = a.norm() > 1e-9 ? Vec3(a.normalized()) : f.up;
+  c.throttle = a.norm() * mass_kg_ / cfg_.scenario.vehicle.max_thrust_N;
   return c;
 }
 
+Command GuidanceCore::coast(const Frame& f) noexcept {
+  Command c;
+  c.engine_on = false;
+  c.u_thrust_I = f.speed > 1e-6 ? Vec3(-f.v_rel / f.speed) : f.up;  // ready for a gravity-turn ignition
+  return c;
+}
+
+void GuidanceCore::ignite(const Frame& f, double N) noexcept {
+  flight_phase_ = Phase::kBraking;
+  N_cmd_ = N;
+  predictor_.calibrate(predictor_state(f), N, true);
+  last_calibration_ns_ = now_ns_;
+}
+
+Command GuidanceCore::ignition_wait(const Frame& f) noexcept {
+  const double dt = ns_to_s(cfg_.scenario.rates.guidance_period_ns);
+  descent::TargetingInput in;
+  in.altitude_m = f.altitude;
+  in.speed_mps = f.speed_I;
+  in.alpha_rad = f.alpha_I;
+  in.range_m = f.range;
+  in.crossrange_m = 0.0;  // the burn steers toward the site: its ground path is the range
+  in.N_min_mps2 = f.a_min;
+  in.N_max_mps2 = cfg_.scenario.guidance.throttle_margin * f.a_max;
+  in.g_mps2 = moon_.config().paper_mode ? moon_.config().paper_g_mps2
+                                        : moon_.config().mu_m3ps2 / (moon_.radius_m() * moon_.radius_m());
+  in.radius_m = moon_.radius_m();
+  in.mu_m3ps2 = moon_.config().mu_m3ps2;
+  descent::TargetingConfig tc = targeting_cfg_;
+  tc.range_tolerance = std::max(1e-6, f.speed * dt / std::max(f.range, 1.0));  // one cycle of flight
+  const descent::TargetingResult r = descent::target(in, tc);
+  status_.predicted_gate_altitude_m = r.gate_altitude_m;
+  status_.time_to_go_s = r.time_to_gate_s;
+  t_go_s_ = r.time_to_gate_s;
+  status_.wait_range_m = r.verdict == descent::TargetingVerdict::kWait ? r.wait_range_m : 0.0;
+  const bool passed =
+      last_verdict_ == descent::TargetingVerdict::kWait && r.verdict == descent::TargetingVerdict::kNextOrbit;
+  const bool at_point = r.verdict == descent::TargetingVerdict::kIgnite || passed;
+  if (at_point && status_.descent_authorised) {
+    ignite(f, r.N_mps2);
+    status_.message = "ignition";
+  } else if (at_point) {
+    status_.message = "ignition point reached without descent authorisation: next orbit";
+  } else if (r.verdict == descent::TargetingVerdict::kWait) {
+    status_.message = status_.descent_authorised ? "go for descent: too far, wait" : "armed: too far, wait";
+  } else if (r.verdict == descent::TargetingVerdict::kNextOrbit) {
+    status_.message = "too close: next orbit";
+  } else {
+    status_.message = "unreachable: no thrust/mass meets the gate";
+  }
+  last_verdict_ = r.verdict;
+  return coast(f);
+}
+
+Command GuidanceCore::braking(std::int64_t t_ns, const Frame& f) noexcept {
+  const auto& g = cfg_.scenario.guidance;
+  const double N_hi = f.a_max;
+  const double N_lo = std::max(f.a_min, 1.02 * f.gravity);
+  const PredictorState s = predictor_state(f);
+  if (g.predictor_calibration_s > 0.0 && ns_to_s(t_ns - last_calibration_ns_) >= g.predictor_calibration_s) {
+    predictor_.calibrate(s, N_cmd_, false);
+    last_calibration_ns_ = t_ns;
+  }
+  // Corrector: the in-plane thrust/mass that puts the gate over the site. The lateral
+  // acceleration of the last cycle takes its share of the engine first.
+  const double lat_share = std::min(std::fabs(a_lat_), 0.9 * f.a_max);
+  const double N_plane_max = std::sqrt(std::max(N_hi * N_hi - lat_share * lat_share, N_lo * N_lo));
+  Prediction p = predictor_.predict(s, N_cmd_);
+  if (!corrector_frozen_ && p.ok && p.t_go_s < g.corrector_freeze_s) {
+    corrector_frozen_ = true;  // near the gate the range no longer depends on N: hold it
+  }
+  status_.message = "braking: predictor-corrector";
+  if (!corrector_frozen_) {
+    RangeSolution sol = predictor_.solve_range(s, f.range, N_lo, N_plane_max);
+    if (!sol.prediction.ok || sol.prediction.altitude_m < 0.3 * g.gate_altitude_m) {
+      // The range would cost the gate: altitude has priority (the terminal phase diverts).
+      sol = predictor_.solve_altitude(s, g.gate_altitude_m, N_lo, N_plane_max);
+      status_.message = "braking: altitude priority";
+    }
+    N_cmd_ = sol.N_mps2;
+    p = sol.prediction;
+  }
+  t_go_s_ = p.ok ? p.t_go_s : 0.0;
+  status_.time_to_go_s = t_go_s_;
+  status_.predicted_gate_altitude_m = p.ok ? p.altitude_m : 0.0;
+  // Cross range: the zero-effort miss c (the paper's cross range with psi held) nulled by a
+  // lateral acceleration out of the velocity plane, a = -3 c / t_go^2 (toward the site's plane).
+  double a_lat = 0.0;
+  if (p.ok && t_go_s_ > 1.0) {
+    a_lat = -3.0 * p.c_m / (t_go_s_ * t_go_s_);
+  }
+  const double a_lat_max = N_cmd_ * std::tan(g.max_crossrange_tilt_deg * kDegToRad);
+  a_lat = std::clamp(a_lat, -a_lat_max, a_lat_max);
+  a_lat_ = a_lat;
+  const Vec3& v_hat = f.v_I_hat;
+  Vec3 lat = f.normal - f.normal.dot(v_hat) * v_hat;
+  lat = lat.norm() > 1e-9 ? Vec3(lat.normalized()) : f.normal;
+  const Vec3 a_cmd = -N_cmd_ * v_hat + a_lat * lat;
+  Command c;
+  c.engine_on = true;
+  c.u_thrust_I = a_cmd.normalized();
+  c.throttle = a_cmd.norm() * mass_kg_ / cfg_.scenario.vehicle.max_thrust_N;
+  return c;
+}
+
+Command GuidanceCore::terminal(const Frame& f) noexcept {
+  const auto& g = cfg_.scenario.guidance;
+  const double h = std::max(f.altitude, 0.0);
+  // Horizontal: position and velocity over the site, a second-order loop (zeta 0.9).
+  const Vec3 S = moon_.radius_m() * f.site;
+  Vec3 e = nav_.r_I_m() - S;
+  e -= e.dot(f.up) * f.up;
+  const double w = g.position_bandwidth_radps;
+  const Vec3 a_h = -w * w * e - 2.0 * 0.9 * w * f.v_h;
+  // Vertical: the profile v_down = sqrt(v_td^2 + 2 a h), capped; hover below the hold altitude
+  // until over the site.
+  const double v_profile = std::sqrt(g.touchdown_speed_mps * g.touchdown_speed_mps + 2.0 * g.terminal_decel_mps2 * h);
+  double v_ref = std::min(v_profile, g.terminal_max_descent_mps);
+  double a_ff = v_profile < g.terminal_max_descent_mps ? g.terminal_decel_mps2 : 0.0;
+  const bool hold = h < g.hold_altitude_m && (e.norm() > g.hold_radius_m || f.v_h.norm() > 0.3);
+  if (hold) {
+    v_ref = 0.0;
+    a_ff = 0.0;
+    status_.message = "terminal: hover, translating over the site";
+  } else {
+    status_.message = "terminal: vertical descent";
+  }
+  double a_up = f.gravity + a_ff - g.velocity_gain_per_s * (v_ref - f.v_down);
+  a_up = std::clamp(a_up, f.a_min, f.a_max);
+  // Tilt limit: max_tilt_deg down to 3 deg in the last 5 m.
+  const double blend = std::clamp((h - 5.0) / 45.0, 0.0, 1.0);
+  const double tilt = (3.0 + (g.max_tilt_deg - 3.0) * blend) * kDegToRad;
+  return thrust(a_up * f.up + a_h, f, tilt);
+}
+
+Command GuidanceCore::abort_climb(const Frame& f) noexcept {
+  if (!abort_powered_) {
+    // Aborted before ignition: stay in orbit, engine off.
+    status_.message = "abort: engine off, staying in orbit";
+    return coast(f);
+  }
+  // Vertical: climb at up to 20 m/s to the safe altitude (or hold the altitude of the abort if
+  // higher); horizontal: null the velocity with what the engine has left after the vertical.
+  const double v_up_ref = std::clamp(0.2 * (abort_target_m_ - f.altitude), -5.0, 20.0);
+  double a_up = f.gravity + 0.5 * (v_up_ref + f.v_down);
+  a_up = std::clamp(a_up, f.a_min, f.a_max);
+  Vec3 a_h = -0.5 * f.v_h;
+  const double room = std::sqrt(std::max(f.a_max * f.a_max - a_up * a_up, 0.0));
+  if (a_h.norm() > room) {
+    a_h *= room / a_h.norm();
+  }
+  status_.message = "abort: climbing to the safe altitude";
+  if (std::fabs(abort_target_m_ - f.altitude) < 50.0) {
+    status_.message = "abort: holding the safe altitude";
+  }
+  return thrust(a_up * f.up + a_h, f, 80.0 * kDegToRad);
+}
+
+Command GuidanceCore::open_loop(std::int64_t t_ns, const Frame& f) noexcept {
+  const auto& g = cfg_.scenario.guidance;
+  if (flight_phase_ == Phase::kCoast && ns_to_s(t_ns) >= g.ignition_time_s && !burn_done_) {
+    flight_phase_ = Phase::kBraking;
+  }
+  if (flight_phase_ == Phase::kBraking) {
+    if (g.terminal_speed_mps > 0.0 && f.speed < g.terminal_speed_mps) {
+      flight_phase_ = Phase::kTerminal;
+    } else if (f.speed < g.open_loop_stop_speed_mps) {
+      flight_phase_ = Phase::kCoast;
+      burn_done_ = true;
+      status_.message = "open loop: burn complete, engine off";
+      return coast(f);
+    } else {
+      status_.message = "open loop: constant thrust/mass gravity turn";
+      Command c;
+      c.engine_on = true;
+      c.u_thrust_I = f.speed > 1e-6 ? Vec3(-f.v_rel / f.speed) : f.up;
+      c.throttle = g.braking_thrust_to_mass_mps2 * mass_kg_ / cfg_.scenario.vehicle.max_thrust_N;
+      return c;
+    }
+  }
+  if (flight_phase_ == Phase::kTerminal) {
+    return terminal(f);
+  }
+  return coast(f);
+}
+
+Command GuidanceCore::steer(std::int64_t t_ns, const Frame& f) noexcept {
+  const auto& g = cfg_.scenario.guidance;
+  if (flight_phase_ == Phase::kTerminal && (contact_ || (g.cut_altitude_m > 0.0 && f.altitude <= g.cut_altitude_m))) {
+    flight_phase_ = Phase::kTouchdown;
+  }
+  if (flight_phase_ == Phase::kTouchdown) {
+    status_.message = "touchdown: engine cut";
+    Command c;
+    c.engine_on = false;
+    c.u_thrust_I = f.up;
+    return c;
+  }
+  if (flight_phase_ == Phase::kAbort) {
+    return abort_climb(f);
+  }
+  if (open_loop_) {
+    return open_loop(t_ns, f);
+  }
+  if (flight_phase_ == Phase::kBraking) {
+    // The gate: the gate speed (the burn's design end), or below the gate altitude, or the
+    // vertical speed could no longer be stopped at full thrust (safety net).
+    const double net = f.a_max - f.gravity;
+    const bool must_stop = f.v_down > 0.0 && net > 0.0 && f.altitude < 1.5 * f.v_down * f.v_down / (2.0 * net);
+    if (f.speed <= g.gate_speed_mps || f.altitude <= g.gate_altitude_m || must_stop) {
+      flight_phase_ = Phase::kTerminal;
+    }
+  }
+  switch (flight_phase_) {
+    case Phase::kIgnitionWait:
+      return ignition_wait(f);
+    case Phase::kBraking:
+      return braking(t_ns, f);
+    case Phase::kTerminal:
+      return terminal(f);
+    default:
+      status_.message = "coast: disarmed";
+      return coast(f);
+  }
+}
+
 Outputs GuidanceCore::step(std::int64_t t_ns, const Inputs& in) noexcept {
+  const Scenario& sc = cfg_.scenario;
+  const auto& veh = sc.vehicle;
   // Mass: the rocket equation with the thrust commanded over the last cycle.
-  const auto& veh = cfg_.scenario.vehicle;
-  nav_.mass_kg -= last_thrust_N_ * ns_to_s(t_ns - last_step_ns_) / (veh.isp_s * kG0_mps2);
-  nav_.mass_kg = std::max(nav_.mass_kg, veh.dry_mass_kg);
-  last_step_ns_ = t_ns;
+  const double dt_cycle = ns_to_s(t_ns - last_step_ns_);
+  mass_kg_ -= last_thrust_N_ * dt_cycle / (veh.isp_s * kG0_mps2);
+  mass_kg_ = std::max(mass_kg_, veh.dry_mass_kg);
 
   const std::size_t n = std::min(in.imu_count, kMaxImuPerCycle);
   for (std::size_t i = 0; i < n; ++i) {
     const ImuInput& s = in.imu[i];
-    if (!s.dv_B_mps.allFinite() || !s.dtheta_B_rad.allFinite() || s.interval_ns <= 0 || s.t_ns <= nav_t_ns_) {
+    if (!s.dv_B_mps.allFinite() || !s.dtheta_B_rad.allFinite() || s.interval_ns <= 0 || s.t_ns <= nav_.t_ns()) {
       ++status_.rejected_samples;
       continue;
     }
-    if ((s.status & 1U) == 0U) {  // not VALID (dropout): no increments for that interval
+    if ((s.status & kImuValid) == 0U) {  // not VALID (dropout): no increments for that interval
       ++status_.imu_gaps;
       continue;
     }
-    if (s.t_ns - s.interval_ns != nav_t_ns_) {
+    if (s.t_ns - s.interval_ns != nav_.t_ns()) {
       ++status_.imu_gaps;  // a missed interval: propagate across it with this sample's increments
     }
-    propagate(s);
+    nav_.propagate_imu(s.t_ns, ns_to_s(s.t_ns - nav_.t_ns()), s.dv_B_mps, s.dtheta_B_rad);
+    last_imu_ns_ = s.t_ns;
   }
-  if (in.altimeter && !std::isfinite(in.altimeter->range_m)) {
-    ++status_.rejected_samples;
+  // Watchdog: no valid IMU data for imu_timeout_s puts the computer in safe mode.
+  const bool stale = ns_to_s(t_ns - last_imu_ns_) > sc.guidance.imu_timeout_s;
+  if (stale && nav_.t_ns() < t_ns) {
+    // Dead reckoning on the model: gravity and the commanded thrust along the commanded axis.
+    const Vec3 a = last_thrust_N_ / mass_kg_ * last_u_thrust_I_;
+    nav_.propagate_model(t_ns, ns_to_s(t_ns - nav_.t_ns()), a, quat_between(Vec3::UnitX(), last_u_thrust_I_),
+                         0.05 * a.norm());
   }
-  if (in.altimeter && in.altimeter->contact) {
-    contact_ = true;
+  status_.safe_mode = stale;
+
+  if (in.altimeter) {
+    if (!std::isfinite(in.altimeter->range_m)) {
+      ++status_.rejected_samples;
+    } else if (in.altimeter->valid) {
+      nav_.update_altimeter(in.altimeter->range_m, kAltimeterBeam_B);
+    }
+    contact_ = contact_ || in.altimeter->contact;
   }
-  if (in.velocimeter && !in.velocimeter->v_rel_B_mps.allFinite()) {
-    ++status_.rejected_samples;
+  if (in.velocimeter) {
+    if (!in.velocimeter->v_rel_B_mps.allFinite()) {
+      ++status_.rejected_samples;
+    } else if (in.velocimeter->valid) {
+      nav_.update_velocimeter(in.velocimeter->v_rel_B_mps);
+    }
   }
 
-  nav_.altitude_m = moon_.altitude_m(nav_.r_I_m);
-  const Vec3 up = nav_.r_I_m.normalized();
-  const Vec3 v_rel = moon_.v_rel_I(nav_.r_I_m, nav_.v_I_mps);
-  const double speed = v_rel.norm();
+  // Geometry of this cycle.
+  Frame f;
+  f.up = nav_.r_I_m().normalized();
+  f.altitude = moon_.altitude_m(nav_.r_I_m());
+  f.v_rel = moon_.v_rel_I(nav_.r_I_m(), nav_.v_I_mps());
+  f.speed = f.v_rel.norm();
+  f.v_down = -f.v_rel.dot(f.up);
+  f.v_h = f.v_rel + f.v_down * f.up;
+  f.gravity = moon_.gravity_I(nav_.r_I_m()).norm();
+  f.a_max = veh.max_thrust_N * veh.throttle_max / mass_kg_;
+  f.a_min = veh.max_thrust_N * veh.throttle_min / mass_kg_;
+  f.alpha = f.speed > 1e-9 ? std::acos(std::clamp(f.v_down / f.speed, -1.0, 1.0)) : 0.0;
+  // The site where it will be at the gate: braking t + t_go; waiting, after the coast as well.
+  std::int64_t t_site = t_ns;
+  if (flight_phase_ == Phase::kBraking) {
+    t_site += s_to_ns(t_go_s_);
+  } else if (flight_phase_ == Phase::kIgnitionWait && f.speed > 1.0) {
+    t_site += s_to_ns(t_go_s_ + status_.wait_range_m / f.speed);
+  }
+  f.site = moon_.surface_unit_I(site_lat_deg_, site_lon_deg_, t_site);
+  f.range = moon_.radius_m() * std::atan2(f.up.cross(f.site).norm(), f.up.dot(f.site));
+  Vec3 toward = f.site - f.site.dot(f.up) * f.up;
+  f.toward = toward.norm() > 1e-12 ? Vec3(toward.normalized()) : Vec3(f.v_h.normalized());
+  f.normal = f.up.cross(f.toward);
+  f.psi = std::atan2(f.v_h.dot(f.normal), f.v_h.dot(f.toward));
+  f.speed_I = nav_.v_I_mps().norm();
+  f.v_I_hat = f.speed_I > 1e-9 ? Vec3(nav_.v_I_mps() / f.speed_I) : Vec3(-f.up);
+  const double v_down_I = -nav_.v_I_mps().dot(f.up);
+  f.alpha_I = f.speed_I > 1e-9 ? std::acos(std::clamp(v_down_I / f.speed_I, -1.0, 1.0)) : 0.0;
+  const Vec3 v_h_I = nav_.v_I_mps() + v_down_I * f.up;
+  f.psi_I = std::atan2(v_h_I.dot(f.normal), v_h_I.dot(f.toward));
 
+  now_ns_ = t_ns;
+  execute_commands(t_ns, f);
   Outputs out;
-  out.command = steer(t_ns, v_rel, up, nav_.altitude_m);
+  out.command = steer(t_ns, f);
+  if (stale && flight_phase_ == Phase::kIgnitionWait) {
+    out.command = coast(f);  // no ignition in safe mode
+  }
+  if (out.command.engine_on) {
+    out.command.throttle = std::clamp(out.command.throttle, veh.throttle_min, veh.throttle_max);
+  } else {
+    out.command.throttle = 0.0;
+  }
+  if (!out.command.u_thrust_I.allFinite()) {
+    out.command.u_thrust_I = f.up;
+    ++status_.rejected_samples;
+  }
   last_thrust_N_ = out.command.engine_on ? out.command.throttle * veh.max_thrust_N : 0.0;
+  last_u_thrust_I_ = out.command.u_thrust_I;
+  last_step_ns_ = t_ns;
 
-  status_.altitude_m = nav_.altitude_m;
-  status_.speed_mps = speed;
-  status_.alpha_deg = speed > 1e-9 ? std::acos(std::clamp(-v_rel.dot(up) / speed, -1.0, 1.0)) * kRadToDeg : 0.0;
-  status_.thrust_to_mass_mps2 = last_thrust_N_ / nav_.mass_kg;
-  const Vec3 site = moon_.surface_unit_I(cfg_.scenario.site.lat_deg, cfg_.scenario.site.lon_deg, t_ns);
-  status_.range_to_site_m = moon_.radius_m() * std::atan2(up.cross(site).norm(), up.dot(site));
-  out.nav = nav_;
+  status_.phase = stale ? Phase::kFault : flight_phase_;
+  if (stale) {
+    status_.message = "safe mode: IMU data stale, dead reckoning";
+  }
+  status_.altitude_m = f.altitude;
+  status_.speed_mps = f.speed;
+  status_.alpha_deg = f.alpha * kRadToDeg;
+  status_.crossing_angle_deg = f.psi * kRadToDeg;
+  status_.thrust_to_mass_mps2 = last_thrust_N_ / mass_kg_;
+  status_.range_to_site_m = f.range;
+  status_.site_lat_deg = site_lat_deg_;
+  status_.site_lon_deg = site_lon_deg_;
+  status_.altimeter_updates = nav_.counters().altimeter_used;
+  status_.velocimeter_updates = nav_.counters().velocimeter_used;
+  status_.rejected_innovations = nav_.counters().rejected_innovations;
+  out.nav.r_I_m = nav_.r_I_m();
+  out.nav.v_I_mps = nav_.v_I_mps();
+  out.nav.q_IB = nav_.q_IB();
+  out.nav.mass_kg = mass_kg_;
+  out.nav.altitude_m = f.altitude;
+  for (int i = 0; i < 6; ++i) {
+    for (int j = 0; j < 6; ++j) {
+      out.nav.cov_rv[static_cast<std::size_t>(6 * i + j)] = nav_.P()(i, j);
+    }
+  }
   out.status = status_;
   return out;
 }

@@ -27,13 +27,20 @@ ImuInput to_core(const msg::ImuSample& m) {
 
 msg::GuidancePhase to_msg(Phase p) {
   switch (p) {
-    case Phase::kCoast: return msg::PHASE_COAST;
-    case Phase::kIgnitionWait: return msg::PHASE_IGNITION_WAIT;
-    case Phase::kBraking: return msg::PHASE_BRAKING;
-    case Phase::kTerminal: return msg::PHASE_TERMINAL;
-    case Phase::kTouchdown: return msg::PHASE_TOUCHDOWN;
-    case Phase::kAbort: return msg::PHASE_ABORT;
-    case Phase::kFault: return msg::PHASE_FAULT;
+    case Phase::kCoast:
+      return msg::PHASE_COAST;
+    case Phase::kIgnitionWait:
+      return msg::PHASE_IGNITION_WAIT;
+    case Phase::kBraking:
+      return msg::PHASE_BRAKING;
+    case Phase::kTerminal:
+      return msg::PHASE_TERMINAL;
+    case Phase::kTouchdown:
+      return msg::PHASE_TOUCHDOWN;
+    case Phase::kAbort:
+      return msg::PHASE_ABORT;
+    case Phase::kFault:
+      return msg::PHASE_FAULT;
   }
   return msg::PHASE_FAULT;
 }
@@ -53,7 +60,8 @@ int run_guidance_node(const dds::ServiceOptions& opts) {
 
   dds::Waker waker;
   dds::ShutdownSignal shutdown(&waker);
-  dds::Participant participant({dds::resolve_domain_id(opts.domain_id), opts.profiles_file, "lunar_participant", "guidance"});
+  dds::Participant participant(
+      {dds::resolve_domain_id(opts.domain_id), opts.profiles_file, "lunar_participant", "guidance"});
   const std::string wprof = opts.realtime ? "lunar_realtime_writer" : "lunar_lockstep_writer";
   const std::string rprof = opts.realtime ? "lunar_realtime_reader" : "lunar_lockstep_reader";
   dds::Reader<msg::ImuSample> imu_r(participant, rprof, &waker);
@@ -65,14 +73,49 @@ int run_guidance_node(const dds::ServiceOptions& opts) {
   dds::Writer<msg::GuidanceStatus> status_w(participant, wprof, &waker);
   dds::HeartbeatPublisher heartbeat(participant, "guidance", &waker);
 
+  std::uint64_t errors = 0;
   bool stop = false;
+  bool started = false;  // CMD_START seen: every time-tagged command sent before it is queued
   std::vector<msg::BenchControl> controls;
   const auto poll_control = [&] {
     controls.clear();
     control_r.take_all(controls);
     for (const auto& c : controls) {
-      if ((opts.run_id == 0 || c.run_id() == opts.run_id) && c.command() == msg::CMD_STOP) {
-        stop = true;
+      if (opts.run_id != 0 && c.run_id() != opts.run_id) {
+        continue;
+      }
+      OperatorCommand oc;
+      oc.t_ns = c.header().sim_time_ns();
+      oc.lat_deg = c.lat_deg();
+      oc.lon_deg = c.lon_deg();
+      switch (c.command()) {
+        case msg::CMD_STOP:
+          stop = true;
+          continue;
+        case msg::CMD_START:
+          started = true;
+          continue;
+        case msg::CMD_ARM:
+          oc.type = OperatorCommandType::kArm;
+          break;
+        case msg::CMD_DESCEND:
+          oc.type = OperatorCommandType::kDescend;
+          break;
+        case msg::CMD_ABORT:
+          oc.type = OperatorCommandType::kAbort;
+          break;
+        case msg::CMD_RETARGET:
+          oc.type = OperatorCommandType::kRetarget;
+          break;
+        default:
+          ++errors;
+          continue;
+      }
+      if (!core.enqueue(oc)) {
+        spdlog::warn("operator command {} at t = {} ns rejected (queue full or bad site)",
+                     static_cast<int>(c.command()), oc.t_ns);
+      } else {
+        spdlog::info("operator command {} queued for t = {} ns", static_cast<int>(c.command()), oc.t_ns);
       }
     }
   };
@@ -89,15 +132,14 @@ int run_guidance_node(const dds::ServiceOptions& opts) {
   };
 
   Inputs in;
-  std::int64_t t_g = 0;                 // next guidance cycle
-  std::int64_t imu_done_ns = 0;         // newest IMU stamp taken into a cycle
+  std::int64_t t_g = 0;          // next guidance cycle
+  std::int64_t imu_done_ns = 0;  // newest IMU stamp taken into a cycle
   std::int64_t newest_alt_ns = 0;
   std::int64_t newest_vel_ns = 0;
   std::uint32_t cmd_seq = 0;
   std::uint32_t nav_seq = 0;
   std::uint32_t status_seq = 0;
   std::uint64_t cycles = 0;
-  std::uint64_t errors = 0;
   msg::ImuSample imu_msg;
   msg::AltimeterSample alt_msg;
   msg::VelocimeterSample vel_msg;
@@ -115,12 +157,14 @@ int run_guidance_node(const dds::ServiceOptions& opts) {
     }
     while (alt_r.peek(alt_msg) && alt_msg.header().sim_time_ns() <= t_g) {
       alt_r.pop(alt_msg);
-      in.altimeter = AltimeterInput{alt_msg.header().sim_time_ns(), alt_msg.range_m(), alt_msg.valid(), alt_msg.contact()};
+      in.altimeter =
+          AltimeterInput{alt_msg.header().sim_time_ns(), alt_msg.range_m(), alt_msg.valid(), alt_msg.contact()};
       newest_alt_ns = alt_msg.header().sim_time_ns();
     }
     while (vel_r.peek(vel_msg) && vel_msg.header().sim_time_ns() <= t_g) {
       vel_r.pop(vel_msg);
-      in.velocimeter = VelocimeterInput{vel_msg.header().sim_time_ns(), vec_from_array(vel_msg.v_rel_B_mps()), vel_msg.valid()};
+      in.velocimeter =
+          VelocimeterInput{vel_msg.header().sim_time_ns(), vec_from_array(vel_msg.v_rel_B_mps()), vel_msg.valid()};
       newest_vel_ns = vel_msg.header().sim_time_ns();
     }
     const bool imu_ok = !sched.imu_due(t_g) || imu_done_ns >= t_g;
@@ -137,7 +181,8 @@ int run_guidance_node(const dds::ServiceOptions& opts) {
     waker.wait_for(
         [&] {
           poll_control();
-          ready_cycle = heartbeat.state() != msg::PROC_STARTING && gather();
+          // No cycle before START: the scripted commands, sent before it, are queued by then.
+          ready_cycle = heartbeat.state() != msg::PROC_STARTING && started && gather();
           return shutdown.requested() || stop || ready_cycle;
         },
         100ms);
@@ -181,8 +226,21 @@ int run_guidance_node(const dds::ServiceOptions& opts) {
     s.alpha_deg(out.status.alpha_deg);
     s.thrust_to_mass_mps2(out.status.thrust_to_mass_mps2);
     s.range_to_site_m(out.status.range_to_site_m);
+    s.crossing_angle_deg(out.status.crossing_angle_deg);
+    s.wait_range_m(out.status.wait_range_m);
+    s.time_to_go_s(out.status.time_to_go_s);
+    s.predicted_gate_altitude_m(out.status.predicted_gate_altitude_m);
+    s.site_lat_deg(out.status.site_lat_deg);
+    s.site_lon_deg(out.status.site_lon_deg);
+    s.armed(out.status.armed);
+    s.descent_authorised(out.status.descent_authorised);
+    s.safe_mode(out.status.safe_mode);
     s.rejected_samples(out.status.rejected_samples);
     s.imu_gaps(out.status.imu_gaps);
+    s.rejected_commands(out.status.rejected_commands);
+    s.altimeter_updates(out.status.altimeter_updates);
+    s.velocimeter_updates(out.status.velocimeter_updates);
+    s.rejected_innovations(out.status.rejected_innovations);
     s.message(out.status.message);
     // Status and navigation first: the command is what the plant waits for.
     bool ok = status_w.write(s);

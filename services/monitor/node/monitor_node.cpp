@@ -1,17 +1,20 @@
 #include "node/monitor_node.hpp"
 
-#include <idl_schemas.hpp>
-#include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <idl_schemas.hpp>
 #include <memory>
+#include <nlohmann/json.hpp>
 
 #include "lunar/common/errors.hpp"
 #include "lunar/common/mcap_writer.hpp"
+#include "lunar/common/moon.hpp"
 #include "lunar/common/scenario.hpp"
+#include "lunar/common/trajectory_recorder.hpp"
 #include "lunar/dds/endpoints.hpp"
 #include "lunar/dds/shutdown.hpp"
 #include "lunar/monitor/monitor_core.hpp"
@@ -30,8 +33,8 @@ struct Channel {
 
 template <class T>
 struct TypedChannel : Channel {
-  TypedChannel(dds::Participant& p, const std::string& profile, dds::Waker* w, McapWriter& mcap,
-               const char* idl_text, bool digest)
+  TypedChannel(dds::Participant& p, const std::string& profile, dds::Waker* w, McapWriter& mcap, const char* idl_text,
+               bool digest)
       : reader(p, profile, w), in_digest(digest) {
     const std::string schema = std::string(msg::idl::k_common) + idl_text;
     const auto sid = mcap.add_schema(dds::TopicTraits<T>::kTypeName, "omgidl", schema);
@@ -48,6 +51,9 @@ struct TypedChannel : Channel {
         tracker.add(dds::TopicTraits<T>::kName, s.header().source().to_string(), s.header().seq(),
                     s.header().sim_time_ns(), bytes.data(), bytes.size());
       }
+      if (observe) {
+        observe(s);
+      }
     }
     return batch.size();
   }
@@ -57,13 +63,15 @@ struct TypedChannel : Channel {
   std::vector<T> batch;
   std::uint16_t channel_id = 0;
   bool in_digest;
+  std::function<void(const T&)> observe;  ///< called for every sample after it is recorded
 };
 
 }  // namespace
 
 int run_monitor_node(const dds::ServiceOptions& opts) {
   const lunar::Scenario sc = lunar::load_scenario(opts.scenario_file);
-  const std::filesystem::path out_dir = opts.out_dir.empty() ? std::filesystem::path(".") : std::filesystem::path(opts.out_dir);
+  const std::filesystem::path out_dir =
+      opts.out_dir.empty() ? std::filesystem::path(".") : std::filesystem::path(opts.out_dir);
   std::filesystem::create_directories(out_dir);
 
   McapWriter mcap;
@@ -72,31 +80,49 @@ int run_monitor_node(const dds::ServiceOptions& opts) {
   }
   StreamTracker tracker;
   Liveness liveness(2'000'000'000);
+  // The flown trajectory in the paper's variables (OUT/trajectory.csv), from every truth sample.
+  TrajectoryRecorder trajectory{MoonModel(sc.moon)};
 
   dds::Waker waker;
   dds::ShutdownSignal shutdown(&waker);
-  dds::Participant participant({dds::resolve_domain_id(opts.domain_id), opts.profiles_file, "lunar_participant", "monitor"});
+  dds::Participant participant(
+      {dds::resolve_domain_id(opts.domain_id), opts.profiles_file, "lunar_participant", "monitor"});
   const std::string rprof = opts.realtime ? "lunar_realtime_reader" : "lunar_record_reader";
   std::vector<std::unique_ptr<Channel>> data;  // the streams of the run digest
-  data.push_back(std::make_unique<TypedChannel<msg::SimClock>>(participant, rprof, &waker, mcap, msg::idl::k_clock, true));
-  data.push_back(std::make_unique<TypedChannel<msg::TruthState>>(participant, rprof, &waker, mcap, msg::idl::k_truth, true));
-  data.push_back(std::make_unique<TypedChannel<msg::ImuSample>>(participant, rprof, &waker, mcap, msg::idl::k_sensors, true));
-  data.push_back(std::make_unique<TypedChannel<msg::AltimeterSample>>(participant, rprof, &waker, mcap, msg::idl::k_sensors, true));
-  data.push_back(std::make_unique<TypedChannel<msg::VelocimeterSample>>(participant, rprof, &waker, mcap, msg::idl::k_sensors, true));
-  data.push_back(std::make_unique<TypedChannel<msg::ThrustCommand>>(participant, rprof, &waker, mcap, msg::idl::k_guidance, true));
-  data.push_back(std::make_unique<TypedChannel<msg::NavState>>(participant, rprof, &waker, mcap, msg::idl::k_guidance, true));
-  data.push_back(std::make_unique<TypedChannel<msg::GuidanceStatus>>(participant, rprof, &waker, mcap, msg::idl::k_guidance, true));
-  data.push_back(std::make_unique<TypedChannel<msg::TouchdownReport>>(participant, "lunar_control_reader", &waker, mcap, msg::idl::k_bench, true));
+  data.push_back(
+      std::make_unique<TypedChannel<msg::SimClock>>(participant, rprof, &waker, mcap, msg::idl::k_clock, true));
+  auto truth =
+      std::make_unique<TypedChannel<msg::TruthState>>(participant, rprof, &waker, mcap, msg::idl::k_truth, true);
+  truth->observe = [&trajectory](const msg::TruthState& s) {
+    trajectory.add(s.header().sim_time_ns(), vec_from_array(s.r_I_m()), vec_from_array(s.v_I_mps()));
+  };
+  data.push_back(std::move(truth));
+  data.push_back(
+      std::make_unique<TypedChannel<msg::ImuSample>>(participant, rprof, &waker, mcap, msg::idl::k_sensors, true));
+  data.push_back(std::make_unique<TypedChannel<msg::AltimeterSample>>(participant, rprof, &waker, mcap,
+                                                                      msg::idl::k_sensors, true));
+  data.push_back(std::make_unique<TypedChannel<msg::VelocimeterSample>>(participant, rprof, &waker, mcap,
+                                                                        msg::idl::k_sensors, true));
+  data.push_back(
+      std::make_unique<TypedChannel<msg::ThrustCommand>>(participant, rprof, &waker, mcap, msg::idl::k_guidance, true));
+  data.push_back(
+      std::make_unique<TypedChannel<msg::NavState>>(participant, rprof, &waker, mcap, msg::idl::k_guidance, true));
+  data.push_back(std::make_unique<TypedChannel<msg::GuidanceStatus>>(participant, rprof, &waker, mcap,
+                                                                     msg::idl::k_guidance, true));
+  data.push_back(std::make_unique<TypedChannel<msg::TouchdownReport>>(participant, "lunar_control_reader", &waker, mcap,
+                                                                      msg::idl::k_bench, true));
   // Control and heartbeats are recorded but carry run ids and wall time: not in the digest.
   TypedChannel<msg::BenchControl> control(participant, "lunar_control_reader", &waker, mcap, msg::idl::k_bench, false);
-  TypedChannel<msg::Heartbeat> heartbeats(participant, "lunar_heartbeat_reader", &waker, mcap, msg::idl::k_bench, false);
+  TypedChannel<msg::Heartbeat> heartbeats(participant, "lunar_heartbeat_reader", &waker, mcap, msg::idl::k_bench,
+                                          false);
   dds::HeartbeatPublisher heartbeat(participant, "monitor", &waker);
 
   bool stop = false;
   std::uint64_t stale_events = 0;
   std::vector<std::string> stale_reported;
   const auto wall_ns = [] {
-    return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count();
+    return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
+        .count();
   };
   const auto drain_all = [&] {
     std::size_t n = 0;
@@ -183,14 +209,27 @@ int run_monitor_node(const dds::ServiceOptions& opts) {
   j["recorded_messages"] = mcap.messages_written();
   nlohmann::json streams = nlohmann::json::object();
   for (const auto& [key, s] : tracker.streams()) {
-    streams[key] = {{"samples", s.samples}, {"gaps", s.gaps}, {"out_of_order", s.out_of_order},
-                    {"last_sim_time_ns", s.last_sim_time_ns}, {"digest", s.digest.hex()}};
+    streams[key] = {{"samples", s.samples},
+                    {"gaps", s.gaps},
+                    {"out_of_order", s.out_of_order},
+                    {"last_sim_time_ns", s.last_sim_time_ns},
+                    {"digest", s.digest.hex()}};
   }
   j["streams"] = streams;
   std::ofstream(out_dir / "digest.json") << j.dump(2) << "\n";
+  {
+    std::ofstream csv(out_dir / "trajectory.csv");
+    trajectory.write_csv(csv);
+    csv.flush();
+    if (!csv) {
+      spdlog::error("{}: cannot write", (out_dir / "trajectory.csv").string());
+    }
+  }
+  spdlog::info("trajectory: {} rows from {} truth samples ({} ignored){}", trajectory.rows().size(),
+               trajectory.samples(), trajectory.ignored(),
+               trajectory.stopped() ? ", stopped below the stop speed" : "");
   spdlog::info("monitor stopped: {} samples in {} streams, {} gaps, digest {}", tracker.total_samples(),
                tracker.streams().size(), tracker.total_gaps(), tracker.combined_digest());
-  (void)sc;
   // Gaps are reported (digest.json, the log); the bench judges them: a fault in lockstep, a fact
   // of best-effort transport in real time.
   return kExitOk;

@@ -35,6 +35,7 @@ rates:
 sensors:
   imu: ideal
 guidance:
+  mode: open_loop
   ignition_time_s: 10
   braking_thrust_to_mass_mps2: 2.9
   terminal_speed_mps: 40

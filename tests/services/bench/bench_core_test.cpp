@@ -38,8 +38,9 @@ TEST(SummaryTest, JsonHasTheStableSchema) {
   EXPECT_DOUBLE_EQ(j["real_time_factor"].get<double>(), 5.0);
   EXPECT_EQ(j["processes"][0]["pid"], 42);
   EXPECT_TRUE(j["processes"][1]["exit_code"].is_null());
-  for (const char* key : {"vertical_speed_mps", "horizontal_speed_mps", "tilt_deg", "miss_distance_m", "downrange_error_m",
-                          "crossrange_error_m", "propellant_used_kg", "propellant_left_kg", "time_s"}) {
+  for (const char* key :
+       {"vertical_speed_mps", "horizontal_speed_mps", "tilt_deg", "miss_distance_m", "downrange_error_m",
+        "crossrange_error_m", "propellant_used_kg", "propellant_left_kg", "time_s"}) {
     EXPECT_TRUE(j["touchdown"].contains(key)) << key;
   }
   EXPECT_EQ(j["limits"][0]["name"], "vertical_speed_mps");
@@ -75,7 +76,7 @@ TEST(LauncherTest, StopAllTerminatesThenKillsWhatIgnoresSigterm) {
   std::string err;
   const pid_t a = l.spawn({"a"}, "/dev/null", err);
   const pid_t b = l.spawn({"b"}, "/dev/null", err);
-  l.exit(a, 3);  // already dead
+  l.exit(a, 3);                 // already dead
   l.exit_on_terminate = false;  // b ignores SIGTERM
   const auto codes = stop_all(l, {a, b}, 0.05);
   EXPECT_EQ(codes.at(a), 3);
@@ -114,11 +115,11 @@ TEST(LauncherTest, OrphanSharedMemoryIsRemovedButNotWhatIsInUseOrWasThereBefore)
   const auto dir = std::filesystem::temp_directory_path() / ("lunar_shm_test_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   const auto touch = [&](const std::string& n) { std::ofstream(dir / n) << "x"; };
-  touch("fastrtps_old");          // present before the run
+  touch("fastrtps_old");  // present before the run
   const auto before = list_dds_shm(dir.string());
-  touch("fastrtps_orphan");       // left by a killed participant
+  touch("fastrtps_orphan");  // left by a killed participant
   touch("fast_datasharing_orphan");
-  touch("fastrtps_busy");         // held open by a live process (this one)
+  touch("fastrtps_busy");  // held open by a live process (this one)
   touch("unrelated_file");
   std::ifstream busy(dir / "fastrtps_busy");
   ASSERT_TRUE(busy.is_open());
@@ -134,6 +135,7 @@ TEST(LauncherTest, OrphanSharedMemoryIsRemovedButNotWhatIsInUseOrWasThereBefore)
 TEST(InprocessTest, SameScenarioGivesTheSameEndStateBitForBit) {
   Scenario sc;
   sc.duration_ns = 30LL * 1'000'000'000LL;
+  sc.guidance.mode = "open_loop";
   sc.guidance.ignition_time_s = 5.0;
   const InprocessResult a = run_inprocess(sc);
   const InprocessResult b = run_inprocess(sc);

@@ -11,6 +11,7 @@ namespace {
 
 Scenario short_burn() {
   Scenario sc;
+  sc.guidance.mode = "open_loop";
   sc.guidance.ignition_time_s = 2.0;
   return sc;
 }

@@ -11,12 +11,12 @@ namespace lunar {
 
 /// The Moon model.
 struct MoonConfig {
-  double mu_m3ps2 = 4.9028e12;          ///< gravitational parameter
-  double radius_m = 1737.4e3;           ///< spherical surface radius
-  bool rotation = true;                 ///< the surface (and the site) rotates
+  double mu_m3ps2 = 4.9028e12;                ///< gravitational parameter
+  double radius_m = 1737.4e3;                 ///< spherical surface radius
+  bool rotation = true;                       ///< the surface (and the site) rotates
   double rotation_rate_radps = 2.6616995e-6;  ///< sidereal rate about MCI z
-  bool paper_mode = false;              ///< constant gravity toward the centre (the paper's model)
-  double paper_g_mps2 = 1.623;          ///< gravity in paper mode
+  bool paper_mode = false;                    ///< constant gravity toward the centre (the paper's model)
+  double paper_g_mps2 = 1.623;                ///< gravity in paper mode
 };
 
 /// The lander.
@@ -26,14 +26,14 @@ struct VehicleConfig {
   double propellant_kg = 900.0;
   double max_thrust_N = 6500.0;
   double isp_s = 320.0;
-  double throttle_min = 0.1;            ///< fraction of max thrust
+  double throttle_min = 0.1;  ///< fraction of max thrust
   double throttle_max = 1.0;
-  double max_slew_rate_dps = 20.0;      ///< attitude slew rate limit
-  double max_angular_accel_dps2 = 20.0; ///< attitude angular acceleration limit
-  double slew_time_constant_s = 0.2;    ///< attitude pointing time constant
-  double thrust_time_constant_s = 0.0;  ///< first-order engine lag (0: instantaneous)
-  double throttle_forbidden_min = 0.0;  ///< throttle band the engine cannot hold (Apollo LM:
-  double throttle_forbidden_max = 0.0;  ///< 0.65-0.925); both 0: none
+  double max_slew_rate_dps = 20.0;       ///< attitude slew rate limit
+  double max_angular_accel_dps2 = 20.0;  ///< attitude angular acceleration limit
+  double slew_time_constant_s = 0.2;     ///< attitude pointing time constant
+  double thrust_time_constant_s = 0.0;   ///< first-order engine lag (0: instantaneous)
+  double throttle_forbidden_min = 0.0;   ///< throttle band the engine cannot hold (Apollo LM:
+  double throttle_forbidden_max = 0.0;   ///< 0.65-0.925); both 0: none
 };
 
 /// An explicit start state instead of the orbit (e.g. the paper's Table 1 state). Inertial speed;
@@ -51,12 +51,12 @@ struct StartConfig {
 
 /// A fault injected at a sim time.
 struct FaultConfig {
-  std::string type;          ///< engine_out | thrust_loss | imu_dropout | imu_stuck | imu_bias_jump | altimeter_invalid
+  std::string type;  ///< engine_out | thrust_loss | imu_dropout | imu_stuck | imu_bias_jump | altimeter_invalid
   double t_s = 0.0;
-  double duration_s = 0.0;   ///< 0: until the end (for interval faults)
-  double fraction = 0.0;     ///< thrust_loss: fraction of the maximum thrust lost
-  double gyro_dph = 0.0;     ///< imu_bias_jump: added gyro bias, every axis [deg/h]
-  double accel_ug = 0.0;     ///< imu_bias_jump: added accel bias, every axis [micro g]
+  double duration_s = 0.0;  ///< 0: until the end (for interval faults)
+  double fraction = 0.0;    ///< thrust_loss: fraction of the maximum thrust lost
+  double gyro_dph = 0.0;    ///< imu_bias_jump: added gyro bias, every axis [deg/h]
+  double accel_ug = 0.0;    ///< imu_bias_jump: added accel bias, every axis [micro g]
 };
 
 /// Initial orbit, Keplerian elements about the Moon's centre in MCI.
@@ -87,27 +87,67 @@ struct RatesConfig {
 
 /// Sensor models: the IMU by name (a datasheet parameter set), altimeter and velocimeter errors.
 struct SensorsConfig {
-  std::string imu = "ideal";                    ///< ideal | stim300 | ln200s
+  std::string imu = "ideal";  ///< ideal | stim300 | ln200s
   double altimeter_max_range_m = 20e3;
-  double altimeter_noise_m = 0.0;               ///< 1-sigma range noise
-  double altimeter_bias_m = 0.0;                ///< constant range bias
-  double altimeter_dropout_probability = 0.0;   ///< chance that a sample is invalid
+  double altimeter_noise_m = 0.0;              ///< 1-sigma range noise
+  double altimeter_bias_m = 0.0;               ///< constant range bias
+  double altimeter_dropout_probability = 0.0;  ///< chance that a sample is invalid
   double velocimeter_max_range_m = 10e3;
-  double velocimeter_noise_mps = 0.0;           ///< 1-sigma per axis
-  double velocimeter_bias_mps = 0.0;            ///< constant, per axis
+  double velocimeter_noise_mps = 0.0;  ///< 1-sigma per axis
+  double velocimeter_bias_mps = 0.0;   ///< constant, per axis
   double velocimeter_dropout_probability = 0.0;
-  int velocimeter_beams = 4;                    ///< 3 or 4 beams, canted from -x_B
+  int velocimeter_beams = 4;  ///< 3 or 4 beams, canted from -x_B
   double velocimeter_beam_cant_deg = 20.0;
 };
 
 /// Guidance settings.
 struct GuidanceConfig {
-  double ignition_time_s = 10.0;             ///< engine ignition [s of sim time]
-  double braking_thrust_to_mass_mps2 = 3.0;  ///< the paper's N during braking
-  double terminal_speed_mps = 40.0;          ///< switch to the terminal phase below this speed
-  double terminal_decel_mps2 = 0.8;          ///< planned net deceleration of the terminal phase
-  double touchdown_speed_mps = 0.8;          ///< commanded vertical speed at contact
-  double velocity_gain_per_s = 0.5;          ///< terminal velocity loop gain
+  /// closed_loop: targeting, predictor-corrector braking, terminal descent (the flight software);
+  /// open_loop: ignition at ignition_time_s, constant thrust/mass gravity turn, engine cut below
+  /// open_loop_stop_speed_mps (the paper's trajectory, for comparison with the descent library).
+  std::string mode = "closed_loop";
+  double ignition_time_s = 10.0;             ///< open loop: engine ignition [s of sim time]
+  double braking_thrust_to_mass_mps2 = 3.0;  ///< open loop: the paper's N
+  double open_loop_stop_speed_mps = 1.0;     ///< open loop: engine cut below this speed
+  double terminal_speed_mps = 40.0;          ///< open loop: terminal phase below this speed (0: none)
+  // Closed loop.
+  std::string predictor = "analytical";  ///< analytical (advanced tau solution) | numerical
+  double predictor_calibration_s =
+      10.0;                        ///< analytical: re-fit to the numerical solution this often (0: at ignition only)
+  double gate_altitude_m = 500.0;  ///< terminal gate: altitude over the site
+  double gate_speed_mps = 30.0;    ///< terminal gate: speed (the braking burn ends there)
+  double throttle_margin = 0.85;   ///< fraction of the current maximum thrust/mass targeting may plan
+  double max_crossrange_tilt_deg = 30.0;   ///< largest thrust angle out of the velocity plane
+  double corrector_freeze_s = 15.0;        ///< the throttle is held when less time than this is left
+  double terminal_decel_mps2 = 0.8;        ///< planned net deceleration of the terminal descent
+  double terminal_max_descent_mps = 15.0;  ///< largest commanded descent rate in the terminal phase
+  double touchdown_speed_mps = 0.8;        ///< commanded vertical speed at contact
+  double velocity_gain_per_s = 0.5;        ///< terminal vertical velocity loop gain
+  double position_bandwidth_radps = 0.15;  ///< terminal horizontal position loop natural frequency
+  double hold_altitude_m = 30.0;           ///< below this, hover until over the site
+  double hold_radius_m = 3.0;              ///< horizontal error that ends the hover
+  double max_tilt_deg = 25.0;              ///< terminal tilt limit (3 deg in the last metres)
+  double cut_altitude_m = 0.0;             ///< engine cut at this navigated altitude (0: on contact only)
+  double abort_altitude_m = 2000.0;        ///< abort: climb to and hold this altitude
+  double imu_timeout_s = 0.1;              ///< no valid IMU sample for this long: safe mode
+  double nav_accel_sigma_mps2 = 1e-4;      ///< navigation process noise (accelerometer errors) [m/s^2/sqrt(Hz)]
+};
+
+/// The state ground tracking hands over before ignition: the scenario's initial state plus a
+/// seeded dispersion with these 1-sigma values (also the navigation's initial covariance).
+struct HandoverConfig {
+  double position_sigma_m = 0.0;
+  double velocity_sigma_mps = 0.0;
+  double attitude_sigma_deg = 0.0;
+};
+
+/// An operator command on the scenario's timeline, sent by lunar-bench time-tagged: the guidance
+/// executes it at t_s of sim time.
+struct CommandConfig {
+  double t_s = 0.0;
+  std::string command;   ///< arm | descend | abort | retarget
+  double lat_deg = 0.0;  ///< retarget only
+  double lon_deg = 0.0;
 };
 
 /// Pass/fail limits of the run, each optional.
@@ -116,6 +156,9 @@ struct LimitsConfig {
   std::optional<double> horizontal_speed_mps;
   std::optional<double> tilt_deg;
   std::optional<double> miss_distance_m;
+  /// Flown trajectory (OUT/trajectory.csv) against the descent library's numerical solution:
+  /// the largest difference in percent of each column's range (1 m where a column is zero).
+  std::optional<double> trajectory_error_pct;
 };
 
 /// What the lander survives: beyond any of these, the touchdown is a crash.
@@ -127,7 +170,7 @@ struct CrashConfig {
 
 /// One scenario file.
 struct Scenario {
-  std::string file;                  ///< path it was loaded from
+  std::string file;  ///< path it was loaded from
   std::string name;
   std::uint64_t seed = 1;
   std::int64_t duration_ns = 1200LL * 1'000'000'000LL;  ///< sim-time limit of the run
@@ -142,7 +185,13 @@ struct Scenario {
   LimitsConfig limits;
   CrashConfig crash;
   std::vector<FaultConfig> faults;
+  HandoverConfig handover;
+  std::vector<CommandConfig> commands;    ///< in time order
+  std::string expect_verdict = "landed";  ///< the verdict that passes (e.g. no_touchdown for open loop)
 };
+
+/// The landing site at t_ns: the scenario's, or the last retarget on the timeline before t_ns.
+SiteConfig site_at(const Scenario& sc, std::int64_t t_ns);
 
 /// Loads and validates a scenario file. Throws ConfigError with one line
 /// "FILE: FIELD = VALUE: BOUND" on the first bad or unknown field.

@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <optional>
+#include <ostream>
 
 #include "lunar/common/outcome.hpp"
 #include "lunar/common/scenario.hpp"
@@ -20,7 +21,9 @@ struct InprocessResult {
 };
 
 /// Runs the scenario to its end. Called every progress_every steps with the current truth.
+/// With trace, writes one CSV row per second of sim time (and at every phase change) of truth
+/// and guidance status: what a flight-software engineer looks at first.
 InprocessResult run_inprocess(const Scenario& sc, void (*progress)(const plant::Truth&, void*) = nullptr,
-                              void* user = nullptr, std::uint64_t progress_every = 1000);
+                              void* user = nullptr, std::uint64_t progress_every = 1000, std::ostream* trace = nullptr);
 
 }  // namespace lunar::bench

@@ -2,7 +2,6 @@
 /// The run summary and its JSON form: a stable schema scripts rely on (see README).
 
 #include <nlohmann/json.hpp>
-
 #include <optional>
 #include <string>
 #include <vector>
@@ -35,10 +34,10 @@ struct RunSummary {
   Verdict verdict = Verdict::kFailed;
   std::vector<LimitResult> limits;
   std::optional<Touchdown> touchdown;
-  std::string digest;           ///< combined digest of every recorded stream ("" without monitor)
-  std::uint64_t samples = 0;    ///< samples recorded by the monitor
-  std::uint64_t gaps = 0;       ///< samples the monitor found missing (header.seq gaps)
-  std::string message;          ///< one line for people: what happened
+  std::string digest;         ///< combined digest of every recorded stream ("" without monitor)
+  std::uint64_t samples = 0;  ///< samples recorded by the monitor
+  std::uint64_t gaps = 0;     ///< samples the monitor found missing (header.seq gaps)
+  std::string message;        ///< one line for people: what happened
   std::string out_dir;
 };
 
@@ -49,9 +48,9 @@ double real_time_factor(const RunSummary& s);
 /// kFailed or kAborted.
 void judge_run(RunSummary& s, const Scenario& sc);
 
-/// Exit code of lunar-bench run: 0 all limits passed, 1 a limit failed (or no landing), 3 a
-/// service failed.
-int exit_code(const RunSummary& s);
+/// Exit code of lunar-bench run: 0 the verdict is the expected one (the scenario's
+/// expect_verdict, "landed" by default) and all limits passed, 1 otherwise, 3 a service failed.
+int exit_code(const RunSummary& s, const std::string& expect_verdict = "landed");
 
 nlohmann::json to_json(const RunSummary& s);
 

@@ -1,22 +1,22 @@
 #pragma once
-/// Flight computer core: strapdown navigation from IMU increments, the mode machine and the
-/// steering law. Sees only sensor samples and commands, never truth. Allocates nothing after
-/// construction and throws nothing in step(). Pure: no DDS, no clock, no threads.
-///
-/// Foundation stage: navigation is pure strapdown from the handover state (ideal sensors make
-/// it exact to integration error); braking is a constant thrust/mass gravity turn (the paper's
-/// beta = 0); the terminal phase tracks a constant-deceleration vertical descent profile with
-/// the horizontal velocity nulled. Targeting with the descent library replaces the fixed
-/// ignition time in the guidance issue.
+/// Flight computer core: navigation (strapdown + Kalman aiding), the mode machine, targeting,
+/// the braking predictor-corrector with cross-range steering, the terminal descent, operator
+/// commands, abort and safe mode. Sees only sensor samples and commands, never truth. Allocates
+/// nothing after construction and throws nothing in step() or enqueue(). Pure: no DDS, no
+/// clock, no threads. See services/guidance/README.md for the laws and their parameters.
 
 #include <array>
 #include <cstddef>
 #include <cstdint>
 #include <optional>
+#include <vector>
 
 #include "lunar/common/geometry.hpp"
 #include "lunar/common/moon.hpp"
 #include "lunar/common/scenario.hpp"
+#include "lunar/descent/targeting.hpp"
+#include "lunar/guidance/navigation.hpp"
+#include "lunar/guidance/predictor.hpp"
 
 namespace lunar::guidance {
 
@@ -57,6 +57,20 @@ struct Inputs {
 };
 
 enum class Phase { kCoast, kIgnitionWait, kBraking, kTerminal, kTouchdown, kAbort, kFault };
+const char* phase_name(Phase p);
+
+/// An operator command, executed at the first cycle at or after t_ns.
+enum class OperatorCommandType { kArm, kDescend, kAbort, kRetarget };
+struct OperatorCommand {
+  std::int64_t t_ns = 0;
+  OperatorCommandType type = OperatorCommandType::kArm;
+  double lat_deg = 0.0;
+  double lon_deg = 0.0;
+};
+inline constexpr std::size_t kMaxPendingCommands = 32;
+
+/// The scenario's command timeline as operator commands (what lunar-bench sends, time-tagged).
+std::vector<OperatorCommand> timeline_commands(const Scenario& sc);
 
 struct Command {
   bool engine_on = false;
@@ -70,18 +84,31 @@ struct Nav {
   Quat q_IB = Quat::Identity();
   double mass_kg = 0.0;
   double altitude_m = 0.0;
-  std::array<double, 36> cov_rv{};
+  std::array<double, 36> cov_rv{};  ///< row major [r, v]
 };
 
 struct Status {
-  Phase phase = Phase::kCoast;
+  Phase phase = Phase::kCoast;  ///< kFault while in safe mode
+  bool armed = false;
+  bool descent_authorised = false;
+  bool safe_mode = false;
   double altitude_m = 0.0;
   double speed_mps = 0.0;
   double alpha_deg = 0.0;
+  double crossing_angle_deg = 0.0;  ///< the paper's psi toward the site
   double thrust_to_mass_mps2 = 0.0;
   double range_to_site_m = 0.0;
+  double wait_range_m = 0.0;  ///< ignition wait: range to coast before ignition
+  double time_to_go_s = 0.0;  ///< braking: predicted time to the gate
+  double predicted_gate_altitude_m = 0.0;
+  double site_lat_deg = 0.0;
+  double site_lon_deg = 0.0;
   std::uint32_t rejected_samples = 0;
   std::uint32_t imu_gaps = 0;
+  std::uint32_t rejected_commands = 0;
+  std::uint32_t altimeter_updates = 0;
+  std::uint32_t velocimeter_updates = 0;
+  std::uint32_t rejected_innovations = 0;
   const char* message = "";
 };
 
@@ -96,22 +123,57 @@ class GuidanceCore {
   explicit GuidanceCore(const Config& cfg);
   /// Initialises navigation from the handover state at t0_ns.
   void reset(std::int64_t t0_ns);
+  /// Queues an operator command; false (and counted) when the queue is full or it is invalid.
+  bool enqueue(const OperatorCommand& c) noexcept;
   /// Consumes the samples up to t_ns and returns the command that takes effect from the next
   /// bus step, the navigation state and the status. Never throws, never allocates.
   Outputs step(std::int64_t t_ns, const Inputs& in) noexcept;
 
+  const Predictor& predictor() const { return predictor_; }
+
  private:
-  void propagate(const ImuInput& s) noexcept;
-  Command steer(std::int64_t t_ns, const Vec3& v_rel, const Vec3& up, double altitude) noexcept;
+  struct Frame;  // local geometry of one cycle
+  void execute_commands(std::int64_t t_ns, const Frame& f) noexcept;
+  Command steer(std::int64_t t_ns, const Frame& f) noexcept;
+  Command coast(const Frame& f) noexcept;
+  Command ignition_wait(const Frame& f) noexcept;
+  void ignite(const Frame& f, double N) noexcept;
+  Command braking(std::int64_t t_ns, const Frame& f) noexcept;
+  Command terminal(const Frame& f) noexcept;
+  Command abort_climb(const Frame& f) noexcept;
+  Command open_loop(std::int64_t t_ns, const Frame& f) noexcept;
+  Command thrust(const Vec3& a_cmd_I, const Frame& f, double tilt_limit_rad) noexcept;
+  PredictorState predictor_state(const Frame& f) const noexcept;
+  bool retarget_reachable(const Frame& f, double lat_deg, double lon_deg, std::int64_t t_ns) noexcept;
 
   Config cfg_;
   MoonModel moon_;
-  Nav nav_;
+  Navigator nav_;
+  Predictor predictor_;
+  descent::TargetingConfig targeting_cfg_;
   Status status_;
-  std::int64_t nav_t_ns_ = 0;
+  Phase flight_phase_ = Phase::kCoast;
+  double mass_kg_ = 0.0;
   double last_thrust_N_ = 0.0;
+  Vec3 last_u_thrust_I_ = Vec3::UnitX();
   std::int64_t last_step_ns_ = 0;
+  std::int64_t last_imu_ns_ = 0;  ///< newest valid IMU sample
   bool contact_ = false;
+  bool open_loop_ = false;
+  double site_lat_deg_ = 0.0;
+  double site_lon_deg_ = 0.0;
+  double N_cmd_ = 0.0;  ///< in-plane thrust/mass of the braking burn
+  double a_lat_ = 0.0;  ///< cross-range acceleration of the last cycle
+  double t_go_s_ = 0.0;
+  bool corrector_frozen_ = false;
+  std::int64_t now_ns_ = 0;
+  std::int64_t last_calibration_ns_ = 0;
+  bool burn_done_ = false;       ///< open loop: the burn ended
+  bool abort_powered_ = false;   ///< the abort came with the engine on
+  double abort_target_m_ = 0.0;  ///< altitude the abort climbs to and holds
+  descent::TargetingVerdict last_verdict_ = descent::TargetingVerdict::kUnreachable;
+  std::array<OperatorCommand, kMaxPendingCommands> pending_{};
+  std::size_t pending_count_ = 0;
 };
 
 }  // namespace lunar::guidance

@@ -1,0 +1,88 @@
+#pragma once
+/// In-flight predictor of the braking burn: from the current state (altitude, speed, the paper's
+/// pitch angle alpha and crossing angle psi) and a thrust/mass N, where the gravity turn reaches
+/// the terminal-gate speed: time to go, altitude, ground path, downrange and cross range there.
+///
+/// Two kinds, the same interface:
+///  - analytical: the advanced tau solution of the descent library (closed form for integer tau),
+///    the gate pitch found by bisection on its explicit speed law; calibrated against the
+///    numerical solution at ignition (the integer tau whose altitude loss matches best) and then
+///    at a low rate (scale factors on time, altitude loss and ground path): the real Gamma falls
+///    from about 0.95 to 0 along the burn, so no single tau holds from orbit to the gate;
+///  - numerical: the descent library's numerical solution with the guidance's gravity model
+///    (central, or constant in paper mode) integrated every call.
+/// Neither allocates nor throws.
+
+#include "lunar/descent/descent.hpp"
+
+namespace lunar::guidance {
+
+struct PredictorState {
+  double altitude_m = 0.0;
+  double speed_mps = 0.0;  ///< relative to the surface
+  double alpha_rad = 0.0;  ///< velocity pitch from the local vertical
+  double psi_rad = 0.0;    ///< crossing angle: horizontal velocity against the direction to the site
+};
+
+struct Prediction {
+  bool ok = false;
+  double t_go_s = 0.0;
+  double altitude_m = 0.0;  ///< at the gate
+  double path_m = 0.0;      ///< ground path from here to the gate
+  double x_m = 0.0;         ///< toward the site: path cos psi
+  double c_m = 0.0;         ///< across: path sin psi (the miss if psi stays)
+  double alpha_rad = 0.0;   ///< pitch at the gate
+};
+
+struct RangeSolution {
+  double N_mps2 = 0.0;
+  Prediction prediction;
+  int saturated = 0;  ///< -1: the root lies below N_lo (N_lo used), +1: above N_hi, 0: solved
+  int evaluations = 0;
+};
+
+enum class PredictorKind { kAnalytical, kNumerical };
+
+class Predictor {
+ public:
+  Predictor(PredictorKind kind, double g_mps2, double radius_m, double mu_m3ps2, bool constant_gravity,
+            double gate_speed_mps) noexcept;
+
+  /// Analytical only: fit the scale factors (and with fit_tau the integer tau, 1..3) to one
+  /// numerical prediction from this state.
+  void calibrate(const PredictorState& s, double N_mps2, bool fit_tau) noexcept;
+  int calibrations() const { return calibrations_; }
+
+  Prediction predict(const PredictorState& s, double N_mps2) const noexcept;
+
+  /// N in [N_lo, N_hi] whose predicted x equals x_target_m (x falls as N grows).
+  RangeSolution solve_range(const PredictorState& s, double x_target_m, double N_lo, double N_hi) const noexcept;
+  /// N in [N_lo, N_hi] whose predicted gate altitude equals altitude_m (it grows with N).
+  RangeSolution solve_altitude(const PredictorState& s, double altitude_m, double N_lo, double N_hi) const noexcept;
+
+  PredictorKind kind() const { return kind_; }
+  int tau() const { return tau_; }
+  double path_scale() const { return k_path_; }
+
+ private:
+  descent::Params params(const PredictorState& s, double N) const noexcept;
+  bool valid(const PredictorState& s, double N) const noexcept;
+  Prediction analytical(const PredictorState& s, double N) const noexcept;
+  Prediction numerical(const PredictorState& s, double N) const noexcept;
+  template <typename F>
+  RangeSolution solve(F&& f, double N_lo, double N_hi, double tol, const PredictorState& s) const noexcept;
+
+  PredictorKind kind_;
+  double g_;
+  double radius_;
+  double mu_;
+  bool constant_gravity_;
+  double u_gate_;
+  int tau_ = 1;
+  double k_t_ = 1.0;
+  double k_loss_ = 1.0;
+  double k_path_ = 1.0;
+  int calibrations_ = 0;
+};
+
+}  // namespace lunar::guidance

@@ -1,0 +1,73 @@
+// TrajectoryRecorder::add allocates nothing (and is noexcept): every operator new of this test
+// binary is counted around the calls.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+#include <cstdlib>
+#include <new>
+#include <utility>
+#include <vector>
+
+#include "lunar/common/constants.hpp"
+#include "lunar/common/trajectory_recorder.hpp"
+
+namespace {
+std::atomic<long> g_allocations{0};
+}  // namespace
+
+// The replacement operators below pair malloc with free on purpose.
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+
+void* operator new(std::size_t n) {
+  g_allocations.fetch_add(1);
+  if (void* p = std::malloc(n == 0 ? 1 : n)) {
+    return p;
+  }
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t n) {
+  return operator new(n);
+}
+void operator delete(void* p) noexcept {
+  std::free(p);
+}
+void operator delete[](void* p) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, std::size_t) noexcept {
+  std::free(p);
+}
+void operator delete[](void* p, std::size_t) noexcept {
+  std::free(p);
+}
+
+namespace lunar {
+namespace {
+
+TEST(TrajectoryRecorderNoAllocTest, AddAllocatesNothing) {
+  static_assert(
+      noexcept(std::declval<TrajectoryRecorder&>().add(0, std::declval<const Vec3&>(), std::declval<const Vec3&>())));
+  const MoonModel moon{MoonConfig{}};  // rotating
+  // A descending spiral: alpha from 90 toward 0 over 200 samples, speed from 1700 m/s to 0.
+  std::vector<std::pair<Vec3, Vec3>> samples;
+  for (int i = 0; i <= 200; ++i) {
+    const double th = 1e-3 * i;
+    const double a = (90.0 - 0.45 * i) * kDegToRad;
+    const Vec3 up(std::cos(th), std::sin(th), 0.0);
+    const Vec3 along(-std::sin(th), std::cos(th), 0.0);
+    const Vec3 r = (moon.radius_m() + 1e5 - 400.0 * i) * up;
+    samples.emplace_back(r, (1700.0 - 8.5 * i) * (-std::cos(a) * up + std::sin(a) * along) + moon.omega_I().cross(r));
+  }
+  TrajectoryRecorder rec(moon);
+  const long before = g_allocations.load();
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    rec.add(static_cast<std::int64_t>(i) * 100'000'000, samples[i].first, samples[i].second);
+  }
+  const std::size_t rows = rec.rows().size();
+  EXPECT_EQ(g_allocations.load() - before, 0);
+  EXPECT_GT(rows, 80u);
+}
+
+}  // namespace
+}  // namespace lunar
