@@ -57,6 +57,10 @@ add_test(NAME integration.network_isolation
           ${CMAKE_CURRENT_BINARY_DIR}/integration-network)
 set_tests_properties(integration.network_isolation PROPERTIES LABELS integration TIMEOUT 300 RUN_SERIAL TRUE SKIP_RETURN_CODE 77
                       ENVIRONMENT "${LUNAR_TEST_ENV}")
+add_test(NAME integration.paper_open_loop
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/paper_open_loop_test.sh $<TARGET_FILE_DIR:lunar-bench>
+          ${CMAKE_CURRENT_BINARY_DIR}/integration-paper)
+set_tests_properties(integration.paper_open_loop PROPERTIES LABELS integration RESOURCE_LOCK dds_shm TIMEOUT 600 ENVIRONMENT "${LUNAR_TEST_ENV}")
 
 if(LUNAR_BUILD_BENCH)
   add_subdirectory(bench)

@@ -363,12 +363,16 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& file) {
     g.touchdown_speed_mps = s.number("touchdown_speed_mps", g.touchdown_speed_mps, 0.0, 20.0, true);
     g.velocity_gain_per_s = s.number("velocity_gain_per_s", g.velocity_gain_per_s, 0.0, 100.0, true);
     g.position_bandwidth_radps = s.number("position_bandwidth_radps", g.position_bandwidth_radps, 0.0, 10.0, true);
+    g.max_divert_m = s.number("max_divert_m", g.max_divert_m, 0.0, 20000.0);
     g.hold_altitude_m = s.number("hold_altitude_m", g.hold_altitude_m, 0.0, 1000.0);
     g.hold_radius_m = s.number("hold_radius_m", g.hold_radius_m, 0.0, 1000.0, true);
     g.max_tilt_deg = s.number("max_tilt_deg", g.max_tilt_deg, 3.0, 60.0);
     g.cut_altitude_m = s.number("cut_altitude_m", g.cut_altitude_m, 0.0, 10.0);
     g.abort_altitude_m = s.number("abort_altitude_m", g.abort_altitude_m, 50.0, 200e3);
     g.imu_timeout_s = s.number("imu_timeout_s", g.imu_timeout_s, 0.0, 60.0, true);
+    g.nav_attitude_sigma_deg = s.number("nav_attitude_sigma_deg", g.nav_attitude_sigma_deg, 0.0, 10.0);
+    g.nav_accel_bias_walk = s.number("nav_accel_bias_walk", g.nav_accel_bias_walk, 0.0, 1.0);
+    g.nav_accel_bias_sigma_mps2 = s.number("nav_accel_bias_sigma_mps2", g.nav_accel_bias_sigma_mps2, 0.0, 10.0);
     g.nav_accel_sigma_mps2 = s.number("nav_accel_sigma_mps2", g.nav_accel_sigma_mps2, 0.0, 10.0, true);
     s.finish();
   }

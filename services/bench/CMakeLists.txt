@@ -1,4 +1,4 @@
-add_library(lunar_bench_core STATIC core/launcher.cpp core/summary.cpp core/inprocess.cpp)
+add_library(lunar_bench_core STATIC core/launcher.cpp core/summary.cpp core/inprocess.cpp core/trajectory_check.cpp)
 target_include_directories(lunar_bench_core PUBLIC core/include)
 target_link_libraries(lunar_bench_core PUBLIC lunar::common lunar_plant_core lunar_imu_core lunar_guidance_core
                       nlohmann_json::nlohmann_json PRIVATE lunar_warnings)

@@ -5,3 +5,6 @@ add_executable(bench_descent bench_descent.cpp)
 target_link_libraries(bench_descent PRIVATE lunar::descent nlohmann_json::nlohmann_json lunar_warnings)
 add_executable(bench_models bench_models.cpp)
 target_link_libraries(bench_models PRIVATE lunar_plant_core lunar_imu_core nlohmann_json::nlohmann_json lunar_warnings)
+add_executable(bench_guidance bench_guidance.cpp)
+target_link_libraries(bench_guidance PRIVATE lunar_guidance_core lunar_imu_core lunar_plant_core nlohmann_json::nlohmann_json
+                      lunar_warnings)

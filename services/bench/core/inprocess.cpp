@@ -23,7 +23,7 @@ imu::TruthInput to_imu(const plant::Truth& t) {
 }  // namespace
 
 InprocessResult run_inprocess(const Scenario& sc, void (*progress)(const plant::Truth&, void*), void* user,
-                              std::uint64_t progress_every, std::ostream* trace) {
+                              std::uint64_t progress_every, std::ostream* trace, TrajectoryRecorder* trajectory) {
   plant::PlantCore plant(plant::Config{sc});
   imu::ImuCore sensors(imu::Config{sc});
   guidance::GuidanceCore gnc(guidance::Config{sc});
@@ -37,10 +37,14 @@ InprocessResult run_inprocess(const Scenario& sc, void (*progress)(const plant::
   cmd.u_thrust_I = plant.truth().q_IB * Vec3::UnitX();
   InprocessResult r;
   sensors.step(0, to_imu(plant.truth()));
+  if (trajectory != nullptr) {
+    trajectory->add(plant.truth().t_ns, plant.truth().r_I_m, plant.truth().v_I_mps);
+  }
   if (trace != nullptr) {
     *trace
         << "t_s,phase,altitude_m,speed_mps,v_down_mps,nav_altitude_m,nav_speed_mps,range_to_site_m,alpha_deg,psi_deg,"
-           "N_mps2,throttle,time_to_go_s,gate_altitude_m,wait_range_m,propellant_kg,message\n";
+           "N_mps2,lateral_mps2,throttle,time_to_go_s,gate_altitude_m,wait_range_m,propellant_kg,altimeter_updates,"
+           "velocimeter_updates,rejected_innovations,message\n";
   }
   std::int64_t next_trace_ns = 0;
   guidance::Phase last_phase = guidance::Phase::kCoast;
@@ -60,15 +64,20 @@ InprocessResult run_inprocess(const Scenario& sc, void (*progress)(const plant::
         *trace << ns_to_s(t) << ',' << guidance::phase_name(out.status.phase) << ',' << tr.altitude_m << ','
                << tr.v_rel_I_mps.norm() << ',' << -tr.v_rel_I_mps.dot(up) << ',' << out.status.altitude_m << ','
                << out.status.speed_mps << ',' << out.status.range_to_site_m << ',' << out.status.alpha_deg << ','
-               << out.status.crossing_angle_deg << ',' << out.status.thrust_to_mass_mps2 << ',' << out.command.throttle
-               << ',' << out.status.time_to_go_s << ',' << out.status.predicted_gate_altitude_m << ','
-               << out.status.wait_range_m << ',' << tr.propellant_kg << ",\"" << out.status.message << "\"\n";
+               << out.status.crossing_angle_deg << ',' << out.status.thrust_to_mass_mps2 << ','
+               << out.status.lateral_accel_mps2 << ',' << out.command.throttle << ',' << out.status.time_to_go_s << ','
+               << out.status.predicted_gate_altitude_m << ',' << out.status.wait_range_m << ',' << tr.propellant_kg
+               << ',' << out.status.altimeter_updates << ',' << out.status.velocimeter_updates << ','
+               << out.status.rejected_innovations << ",\"" << out.status.message << "\"\n";
         next_trace_ns = (t / 1'000'000'000 + 1) * 1'000'000'000;
         last_phase = out.status.phase;
       }
     }
     const plant::Truth& truth = plant.step(t + sched.bus_step_ns(), cmd);
     ++r.steps;
+    if (trajectory != nullptr) {
+      trajectory->add(truth.t_ns, truth.r_I_m, truth.v_I_mps);
+    }
     if (progress != nullptr && r.steps % progress_every == 0) {
       progress(truth, user);
     }

@@ -9,8 +9,10 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <sstream>
 
 #include "lunar/bench/inprocess.hpp"
+#include "lunar/bench/trajectory_check.hpp"
 #include "lunar/common/errors.hpp"
 #include "lunar/common/time.hpp"
 #include "lunar/dds/endpoints.hpp"
@@ -116,6 +118,7 @@ int run_inprocess_mode(const RunOptions& opts, const Scenario& sc, RunSummary& s
     std::chrono::steady_clock::time_point t0;
   } ctx{&progress, t0};
   std::ofstream trace(std::filesystem::path(s.out_dir) / "guidance_trace.csv");
+  TrajectoryRecorder trajectory{MoonModel(sc.moon)};  // as the monitor records it
   const InprocessResult r = run_inprocess(
       sc,
       [](const plant::Truth& t, void* u) {
@@ -123,8 +126,13 @@ int run_inprocess_mode(const RunOptions& opts, const Scenario& sc, RunSummary& s
         const double w = wall_s(c->t0);
         c->p->show(ns_to_s(t.t_ns), t.altitude_m, t.v_rel_I_mps.norm(), "-", w > 0 ? ns_to_s(t.t_ns) / w : 0.0);
       },
-      &ctx, 2000, &trace);
+      &ctx, 2000, &trace, &trajectory);
   progress.end();
+  std::ofstream(std::filesystem::path(s.out_dir) / "trajectory.csv") << [&] {
+    std::ostringstream os;
+    trajectory.write_csv(os);
+    return os.str();
+  }();
   s.wall_time_s = wall_s(t0);
   s.run_wall_time_s = s.wall_time_s;
   s.sim_time_s = r.sim_time_s;
@@ -133,6 +141,7 @@ int run_inprocess_mode(const RunOptions& opts, const Scenario& sc, RunSummary& s
   s.verdict = Verdict::kLanded;  // placeholder, judged below
   judge_run(s, sc);
   s.message = s.verdict == Verdict::kCrashed ? "the lander CRASHED" : "";
+  judge_trajectory(s, sc);
   write_outputs(s, opts);
   return exit_code(s, sc.expect_verdict);
 }
@@ -230,6 +239,7 @@ int run_bench(const RunOptions& opts, ProcessLauncher& launcher) {
     if (summary.verdict == Verdict::kCrashed && summary.message.empty()) {
       summary.message = "the lander CRASHED";
     }
+    judge_trajectory(summary, sc);
     write_outputs(summary, opts);
     return exit_code(summary, sc.expect_verdict);
   };

@@ -17,6 +17,9 @@ const Vec3 kAltimeterBeam_B = -Vec3::UnitX();  // the altimeter looks along the 
 NavConfig nav_config(const Scenario& sc) {
   NavConfig n;
   n.accel_sigma_mps2 = sc.guidance.nav_accel_sigma_mps2;
+  n.accel_bias_sigma_mps2 = sc.guidance.nav_accel_bias_sigma_mps2;
+  n.accel_bias_walk = sc.guidance.nav_accel_bias_walk;
+  n.attitude_sigma_rad = sc.guidance.nav_attitude_sigma_deg * kDegToRad;
   n.altimeter_sigma_m = sc.sensors.altimeter_noise_m;
   n.altimeter_bias_m = sc.sensors.altimeter_bias_m;
   n.altimeter_max_range_m = sc.sensors.altimeter_max_range_m;
@@ -190,8 +193,16 @@ bool GuidanceCore::retarget_reachable(const Frame& f, double lat_deg, double lon
   const double N_lo = std::max(f.a_min, 1.05 * f.gravity);
   PredictorState s = predictor_state(f);
   const RangeSolution sol = predictor_.solve_range(s, range, N_lo, N_hi);
-  return sol.saturated == 0 && sol.prediction.ok &&
-         sol.prediction.altitude_m > 0.5 * cfg_.scenario.guidance.gate_altitude_m;
+  // Within reach: a thrust/mass in the engine's range puts the gate over the new site with the
+  // gate at a safe height; or, flown with altitude priority, the gate falls short of (or beyond)
+  // the new site by no more than the terminal phase can divert.
+  if (sol.saturated == 0 && sol.prediction.ok &&
+      sol.prediction.altitude_m > 0.3 * cfg_.scenario.guidance.gate_altitude_m) {
+    return true;
+  }
+  const RangeSolution alt = predictor_.solve_altitude(s, cfg_.scenario.guidance.gate_altitude_m, N_lo, N_hi);
+  return alt.saturated == 0 && alt.prediction.ok &&
+         std::fabs(alt.prediction.x_m - range) <= cfg_.scenario.guidance.max_divert_m;
 }
 
 void GuidanceCore::execute_commands(std::int64_t t_ns, const Frame& f) noexcept {
@@ -341,15 +352,21 @@ Command GuidanceCore::braking(std::int64_t t_ns, const Frame& f) noexcept {
   t_go_s_ = p.ok ? p.t_go_s : 0.0;
   status_.time_to_go_s = t_go_s_;
   status_.predicted_gate_altitude_m = p.ok ? p.altitude_m : 0.0;
-  // Cross range: the zero-effort miss c (the paper's cross range with psi held) nulled by a
-  // lateral acceleration out of the velocity plane, a = -3 c / t_go^2 (toward the site's plane).
+  // Cross range: the paper's crossing angle psi (heading against the direction to the site)
+  // nulled by a lateral acceleration out of the velocity plane, which turns the heading without
+  // braking: a = -k v_h sin(psi) / t_go (k = 4: the heading settles in about a quarter of the time
+  // to go, early, where turning is cheapest per metre of cross range). The predicted cross range c
+  // (path sin psi) is reported; a pure zero-effort-miss law (3 c / t_go^2) is too weak here because
+  // the braking thrust, against the whole velocity, brakes the lateral velocity it creates.
   double a_lat = 0.0;
+  const double v_h_I = f.speed_I * std::sin(f.alpha_I);
   if (p.ok && t_go_s_ > 1.0) {
-    a_lat = -3.0 * p.c_m / (t_go_s_ * t_go_s_);
+    a_lat = -4.0 * v_h_I * std::sin(f.psi_I) / t_go_s_;
   }
   const double a_lat_max = N_cmd_ * std::tan(g.max_crossrange_tilt_deg * kDegToRad);
   a_lat = std::clamp(a_lat, -a_lat_max, a_lat_max);
   a_lat_ = a_lat;
+  status_.lateral_accel_mps2 = a_lat;
   const Vec3& v_hat = f.v_I_hat;
   Vec3 lat = f.normal - f.normal.dot(v_hat) * v_hat;
   lat = lat.norm() > 1e-9 ? Vec3(lat.normalized()) : f.normal;
@@ -364,18 +381,31 @@ Command GuidanceCore::braking(std::int64_t t_ns, const Frame& f) noexcept {
 Command GuidanceCore::terminal(const Frame& f) noexcept {
   const auto& g = cfg_.scenario.guidance;
   const double h = std::max(f.altitude, 0.0);
-  // Horizontal: position and velocity over the site, a second-order loop (zeta 0.9).
+  // Tilt limit: max_tilt_deg down to 3 deg in the last 5 m.
+  const double blend = std::clamp((h - 5.0) / 45.0, 0.0, 1.0);
+  const double tilt = (3.0 + (g.max_tilt_deg - 3.0) * blend) * kDegToRad;
+  // Horizontal: over the site. A velocity command toward it (the position loop, bandwidth w),
+  // limited so that the tilt-limited acceleration can always stop in the distance left (no
+  // overshoot when saturated), tracked by the velocity loop (gain 2 zeta w, zeta 0.9).
   const Vec3 S = moon_.radius_m() * f.site;
   Vec3 e = nav_.r_I_m() - S;
   e -= e.dot(f.up) * f.up;
   const double w = g.position_bandwidth_radps;
-  const Vec3 a_h = -w * w * e - 2.0 * 0.9 * w * f.v_h;
+  const double kv = 2.0 * 0.9 * w;
+  const double a_h_lim = f.gravity * std::tan(tilt);
+  const double dist = e.norm();
+  const double v_cap = std::sqrt(2.0 * 0.5 * a_h_lim * dist);
+  Vec3 v_h_ref = -(w / (2.0 * 0.9)) * e;
+  if (v_h_ref.norm() > v_cap) {
+    v_h_ref *= v_cap / v_h_ref.norm();
+  }
+  const Vec3 a_h = kv * (v_h_ref - f.v_h);
   // Vertical: the profile v_down = sqrt(v_td^2 + 2 a h), capped; hover below the hold altitude
   // until over the site.
   const double v_profile = std::sqrt(g.touchdown_speed_mps * g.touchdown_speed_mps + 2.0 * g.terminal_decel_mps2 * h);
   double v_ref = std::min(v_profile, g.terminal_max_descent_mps);
   double a_ff = v_profile < g.terminal_max_descent_mps ? g.terminal_decel_mps2 : 0.0;
-  const bool hold = h < g.hold_altitude_m && (e.norm() > g.hold_radius_m || f.v_h.norm() > 0.3);
+  const bool hold = h < g.hold_altitude_m && (dist > g.hold_radius_m || f.v_h.norm() > 0.3);
   if (hold) {
     v_ref = 0.0;
     a_ff = 0.0;
@@ -385,9 +415,6 @@ Command GuidanceCore::terminal(const Frame& f) noexcept {
   }
   double a_up = f.gravity + a_ff - g.velocity_gain_per_s * (v_ref - f.v_down);
   a_up = std::clamp(a_up, f.a_min, f.a_max);
-  // Tilt limit: max_tilt_deg down to 3 deg in the last 5 m.
-  const double blend = std::clamp((h - 5.0) / 45.0, 0.0, 1.0);
-  const double tilt = (3.0 + (g.max_tilt_deg - 3.0) * blend) * kDegToRad;
   return thrust(a_up * f.up + a_h, f, tilt);
 }
 
@@ -490,6 +517,36 @@ Outputs GuidanceCore::step(std::int64_t t_ns, const Inputs& in) noexcept {
   mass_kg_ -= last_thrust_N_ * dt_cycle / (veh.isp_s * kG0_mps2);
   mass_kg_ = std::max(mass_kg_, veh.dry_mass_kg);
 
+  // Aiding measurements are applied when the navigation reaches their time stamp (between the
+  // IMU samples of this cycle), not at the cycle time: at orbital speed 10 ms of skew is metres.
+  bool alt_pending = false;
+  bool vel_pending = false;
+  if (in.altimeter) {
+    if (!std::isfinite(in.altimeter->range_m)) {
+      ++status_.rejected_samples;
+    } else {
+      alt_pending = in.altimeter->valid;
+    }
+    contact_ = contact_ || in.altimeter->contact;
+  }
+  if (in.velocimeter) {
+    if (!in.velocimeter->v_rel_B_mps.allFinite()) {
+      ++status_.rejected_samples;
+    } else {
+      vel_pending = in.velocimeter->valid;
+    }
+  }
+  const auto apply_due = [&](std::int64_t upto_ns) {
+    if (alt_pending && in.altimeter->t_ns <= upto_ns) {
+      nav_.update_altimeter(in.altimeter->range_m, kAltimeterBeam_B);
+      alt_pending = false;
+    }
+    if (vel_pending && in.velocimeter->t_ns <= upto_ns) {
+      nav_.update_velocimeter(in.velocimeter->v_rel_B_mps);
+      vel_pending = false;
+    }
+  };
+
   const std::size_t n = std::min(in.imu_count, kMaxImuPerCycle);
   for (std::size_t i = 0; i < n; ++i) {
     const ImuInput& s = in.imu[i];
@@ -501,6 +558,7 @@ Outputs GuidanceCore::step(std::int64_t t_ns, const Inputs& in) noexcept {
       ++status_.imu_gaps;
       continue;
     }
+    apply_due(nav_.t_ns());  // measurements stamped at or before the navigation time
     if (s.t_ns - s.interval_ns != nav_.t_ns()) {
       ++status_.imu_gaps;  // a missed interval: propagate across it with this sample's increments
     }
@@ -516,22 +574,7 @@ Outputs GuidanceCore::step(std::int64_t t_ns, const Inputs& in) noexcept {
                          0.05 * a.norm());
   }
   status_.safe_mode = stale;
-
-  if (in.altimeter) {
-    if (!std::isfinite(in.altimeter->range_m)) {
-      ++status_.rejected_samples;
-    } else if (in.altimeter->valid) {
-      nav_.update_altimeter(in.altimeter->range_m, kAltimeterBeam_B);
-    }
-    contact_ = contact_ || in.altimeter->contact;
-  }
-  if (in.velocimeter) {
-    if (!in.velocimeter->v_rel_B_mps.allFinite()) {
-      ++status_.rejected_samples;
-    } else if (in.velocimeter->valid) {
-      nav_.update_velocimeter(in.velocimeter->v_rel_B_mps);
-    }
-  }
+  apply_due(t_ns);
 
   // Geometry of this cycle.
   Frame f;

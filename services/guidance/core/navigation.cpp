@@ -11,9 +11,11 @@ void Navigator::init(std::int64_t t_ns, const Vec3& r_I_m, const Vec3& v_I_mps, 
   v_ = v_I_mps;
   q_ = q_IB;
   t_ns_ = t_ns;
+  b_.setZero();
   P_.setZero();
-  P_.topLeftCorner<3, 3>().diagonal().setConstant(sigma_r_m * sigma_r_m);
-  P_.bottomRightCorner<3, 3>().diagonal().setConstant(sigma_v_mps * sigma_v_mps);
+  P_.block<3, 3>(0, 0).diagonal().setConstant(sigma_r_m * sigma_r_m);
+  P_.block<3, 3>(3, 3).diagonal().setConstant(sigma_v_mps * sigma_v_mps);
+  P_.block<3, 3>(6, 6).diagonal().setConstant(cfg_.accel_bias_sigma_mps2 * cfg_.accel_bias_sigma_mps2);
   counters_ = NavCounters{};
 }
 
@@ -22,23 +24,26 @@ void Navigator::propagate_covariance(double dt_s, double accel_sigma) noexcept {
   const Vec3 u = r_ / r;
   const double mu = moon_.config().paper_mode ? moon_.config().paper_g_mps2 * r * r : moon_.config().mu_m3ps2;
   const Eigen::Matrix3d G = mu / (r * r * r) * (3.0 * u * u.transpose() - Eigen::Matrix3d::Identity());
-  Mat6 F = Mat6::Identity();
-  F.topRightCorner<3, 3>().diagonal().setConstant(dt_s);
-  F.bottomLeftCorner<3, 3>() = G * dt_s;
-  // White acceleration noise of density q over dt: the classic constant-velocity block.
+  Mat9 F = Mat9::Identity();
+  F.block<3, 3>(0, 3).diagonal().setConstant(dt_s);
+  F.block<3, 3>(3, 0) = G * dt_s;
+  F.block<3, 3>(3, 6) = -q_.toRotationMatrix() * dt_s;
+  // White acceleration noise of density q over dt: the classic constant-velocity block; the bias
+  // walks.
   const double q = accel_sigma * accel_sigma;
-  Mat6 Q = Mat6::Zero();
-  Q.topLeftCorner<3, 3>().diagonal().setConstant(q * dt_s * dt_s * dt_s / 3.0);
-  Q.topRightCorner<3, 3>().diagonal().setConstant(q * dt_s * dt_s / 2.0);
-  Q.bottomLeftCorner<3, 3>().diagonal().setConstant(q * dt_s * dt_s / 2.0);
-  Q.bottomRightCorner<3, 3>().diagonal().setConstant(q * dt_s);
+  Mat9 Q = Mat9::Zero();
+  Q.block<3, 3>(0, 0).diagonal().setConstant(q * dt_s * dt_s * dt_s / 3.0);
+  Q.block<3, 3>(0, 3).diagonal().setConstant(q * dt_s * dt_s / 2.0);
+  Q.block<3, 3>(3, 0).diagonal().setConstant(q * dt_s * dt_s / 2.0);
+  Q.block<3, 3>(3, 3).diagonal().setConstant(q * dt_s);
+  Q.block<3, 3>(6, 6).diagonal().setConstant(cfg_.accel_bias_walk * cfg_.accel_bias_walk * dt_s);
   P_ = F * P_ * F.transpose() + Q;
   P_ = 0.5 * (P_ + P_.transpose()).eval();
 }
 
 void Navigator::propagate_imu(std::int64_t t_ns, double dt_s, const Vec3& dv_B_mps, const Vec3& dtheta_B_rad) noexcept {
   // Increments in the body frame at the interval start; trapezoidal gravity.
-  const Vec3 dv_I = q_ * dv_B_mps;
+  const Vec3 dv_I = q_ * (dv_B_mps - b_ * dt_s);  // the estimated bias removed
   q_ = (q_ * quat_from_rotvec(dtheta_B_rad)).normalized();
   const Vec3 r0 = r_;
   const Vec3 v0 = v_;
@@ -66,18 +71,19 @@ void Navigator::propagate_model(std::int64_t t_ns, double dt_s, const Vec3& a_th
   t_ns_ = t_ns;
 }
 
-bool Navigator::scalar_update(const Row6& H, double nu, double R) noexcept {
-  const Eigen::Matrix<double, 6, 1> PHt = P_ * H.transpose();
+bool Navigator::scalar_update(const Row9& H, double nu, double R) noexcept {
+  const Eigen::Matrix<double, 9, 1> PHt = P_ * H.transpose();
   const double S = H.dot(PHt) + R;
   if (!(S > 0.0) || !std::isfinite(nu) || nu * nu > cfg_.gate_chi2 * S) {
     ++counters_.rejected_innovations;
     return false;
   }
-  const Eigen::Matrix<double, 6, 1> K = PHt / S;
-  r_ += K.head<3>() * nu;
-  v_ += K.tail<3>() * nu;
+  const Eigen::Matrix<double, 9, 1> K = PHt / S;
+  r_ += K.segment<3>(0) * nu;
+  v_ += K.segment<3>(3) * nu;
+  b_ += K.segment<3>(6) * nu;
   // Joseph form: stays symmetric positive semi-definite.
-  const Mat6 IKH = Mat6::Identity() - K * H;
+  const Mat9 IKH = Mat9::Identity() - K * H;
   P_ = IKH * P_ * IKH.transpose() + K * R * K.transpose();
   return true;
 }
@@ -96,10 +102,15 @@ void Navigator::update_altimeter(double range_m, const Vec3& beam_B) noexcept {
   }
   const double sq = std::sqrt(disc);
   const double predicted = -b - sq;
-  Row6 H = Row6::Zero();
-  H.head<3>() = (-d - (b * d - r_) / sq).transpose();
-  const double sigma = std::max(cfg_.altimeter_sigma_m, 0.01);
-  const double var = sigma * sigma + cfg_.altimeter_bias_m * cfg_.altimeter_bias_m;
+  Row9 H = Row9::Zero();
+  H.segment<3>(0) = (-d - (b * d - r_) / sq).transpose();
+  const double sigma = std::max(cfg_.altimeter_sigma_m, 0.1);  // floor: the sphere is a model too
+  // An attitude error tilts the beam: at incidence theta the slant range moves by rho tan(theta)
+  // per radian.
+  const double cos_inc = std::clamp(-d.dot(r_.normalized()), 1e-3, 1.0);
+  const double tan_inc = std::sqrt(1.0 - cos_inc * cos_inc) / cos_inc;
+  const double att = predicted * tan_inc * cfg_.attitude_sigma_rad;
+  const double var = sigma * sigma + cfg_.altimeter_bias_m * cfg_.altimeter_bias_m + att * att;
   if (scalar_update(H, range_m - predicted, var)) {
     ++counters_.altimeter_used;
   }
@@ -113,14 +124,14 @@ void Navigator::update_velocimeter(const Vec3& v_rel_B_mps) noexcept {
   const Vec3 w = moon_.omega_I();
   Eigen::Matrix3d W;  // [w x]
   W << 0.0, -w.z(), w.y(), w.z(), 0.0, -w.x(), -w.y(), w.x(), 0.0;
-  const double sigma = std::max(cfg_.velocimeter_sigma_mps, 0.001);
+  const double sigma = std::max(cfg_.velocimeter_sigma_mps, 0.01);
   const double var = sigma * sigma + cfg_.velocimeter_bias_mps * cfg_.velocimeter_bias_mps;
   bool all = true;
   for (int i = 0; i < 3; ++i) {
     const Vec3 predicted = C_BI * moon_.v_rel_I(r_, v_);  // recomputed after each row's update
-    Row6 H;
-    H.head<3>() = -(C_BI.row(i) * W);
-    H.tail<3>() = C_BI.row(i);
+    Row9 H = Row9::Zero();
+    H.segment<3>(0) = -(C_BI.row(i) * W);
+    H.segment<3>(3) = C_BI.row(i);
     all = scalar_update(H, v_rel_B_mps(i) - predicted(i), var) && all;
   }
   if (all) {

@@ -9,6 +9,7 @@
 #include "lunar/bench/launcher.hpp"
 #include "lunar/bench/summary.hpp"
 #include "lunar/common/errors.hpp"
+#include "lunar/common/time.hpp"
 
 namespace lunar::bench {
 namespace {
@@ -146,6 +147,60 @@ TEST(InprocessTest, SameScenarioGivesTheSameEndStateBitForBit) {
   EXPECT_EQ(a.final_truth.v_I_mps, b.final_truth.v_I_mps);
   EXPECT_EQ(a.final_truth.mass_kg, b.final_truth.mass_kg);
   EXPECT_LT(a.final_truth.mass_kg, sc.vehicle.dry_mass_kg + sc.vehicle.propellant_kg);  // it burned
+}
+
+}  // namespace
+}  // namespace lunar::bench
+
+namespace lunar::bench {
+namespace {
+
+// GIVEN each closed-loop scenario of deploy/scenarios with ideal sensors WHEN it runs in process
+// (the same cores and schedule as the multi-process bench) THEN it lands and meets every limit it
+// states: the numbers (vertical <= 1.0 m/s, horizontal <= 0.2 m/s, tilt <= 3 deg; miss
+// <= 10 m nominal, <= 50 m cross range and retarget).
+class ClosedLoopScenarioTest : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(ClosedLoopScenarioTest, LandsWithinItsLimits) {
+  const Scenario sc = load_scenario(std::string(LUNAR_SOURCE_DIR) + "/deploy/scenarios/" + GetParam() + ".yaml");
+  ASSERT_FALSE(sc.limits.miss_distance_m == std::nullopt);
+  RunSummary s;
+  const InprocessResult r = run_inprocess(sc);
+  s.sim_time_s = r.sim_time_s;
+  s.touchdown = r.touchdown;
+  s.verdict = Verdict::kLanded;
+  judge_run(s, sc);
+  ASSERT_TRUE(r.touchdown.has_value());
+  EXPECT_EQ(r.touchdown->reason, EndReason::kContact);
+  EXPECT_EQ(s.verdict, Verdict::kLanded);
+  ASSERT_EQ(s.limits.size(), 4u);
+  for (const auto& l : s.limits) {
+    EXPECT_TRUE(l.pass) << GetParam() << ": " << l.name << " = " << l.value << " > " << l.limit;
+  }
+  EXPECT_EQ(exit_code(s, sc.expect_verdict), kExitOk);
+}
+
+INSTANTIATE_TEST_SUITE_P(DeployScenarios, ClosedLoopScenarioTest,
+                         ::testing::Values("nominal", "crossrange-5deg", "retarget"));
+
+// GIVEN the nominal scenario with the abort command on its timeline during braking WHEN it runs
+// THEN the verdict is aborted (not landed), the run does not touch down at speed.
+TEST(ClosedLoopScenarioTest, AbortDuringBrakingIsReportedAsAborted) {
+  Scenario sc = load_scenario(std::string(LUNAR_SOURCE_DIR) + "/deploy/scenarios/nominal.yaml");
+  CommandConfig abort;
+  abort.t_s = 700.0;
+  abort.command = "abort";
+  sc.commands.push_back(abort);
+  sc.duration_ns = s_to_ns(900.0);
+  const InprocessResult r = run_inprocess(sc);
+  RunSummary s;
+  s.sim_time_s = r.sim_time_s;
+  s.touchdown = r.touchdown;
+  s.verdict = Verdict::kLanded;  // placeholder, judged below (as lunar-bench does)
+  judge_run(s, sc);
+  EXPECT_EQ(s.verdict, Verdict::kAborted);
+  // It climbs to and holds the safe altitude instead of landing: still high at the end.
+  EXPECT_GT(r.final_truth.altitude_m, 1000.0);
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "lunar/common/schedule.hpp"
+#include "lunar/common/time.hpp"
 #include "lunar/imu/imu_core.hpp"
 #include "lunar/plant/plant_core.hpp"
 
@@ -91,6 +92,67 @@ TEST(GuidanceCoreTest, NonFiniteImuSamplesAreRejectedNotPropagated) {
   const Outputs out = gnc.step(20'000'000, in);
   EXPECT_EQ(out.status.rejected_samples, 1u);
   EXPECT_TRUE(out.nav.r_I_m.allFinite());
+}
+
+}  // namespace
+}  // namespace lunar::guidance
+
+namespace lunar::guidance {
+namespace {
+
+Scenario closed_loop() {
+  Scenario sc = load_scenario(std::string(LUNAR_SOURCE_DIR) + "/deploy/scenarios/nominal.yaml");
+  sc.commands.clear();  // the tests give their own
+  return sc;
+}
+
+// GIVEN a closed-loop computer in orbit WHEN descend comes before arm THEN it is rejected and the
+// engine stays off; after arm and descend it waits for the targeted ignition point (engine off,
+// wait range reported).
+TEST(GuidanceCommandsTest, DescendNeedsArmAndIgnitionWaitsForTheTargetedPoint) {
+  GuidanceCore core(Config{closed_loop()});
+  Inputs in;
+  core.enqueue({s_to_ns(0.02), OperatorCommandType::kDescend, 0.0, 0.0});
+  Outputs out = core.step(s_to_ns(0.02), in);
+  EXPECT_EQ(out.status.rejected_commands, 1u);
+  EXPECT_FALSE(out.status.descent_authorised);
+  EXPECT_EQ(out.status.phase, Phase::kCoast);
+  core.enqueue({s_to_ns(0.04), OperatorCommandType::kArm, 0.0, 0.0});
+  core.enqueue({s_to_ns(0.06), OperatorCommandType::kDescend, 0.0, 0.0});
+  core.step(s_to_ns(0.04), in);
+  out = core.step(s_to_ns(0.06), in);
+  EXPECT_EQ(out.status.phase, Phase::kIgnitionWait);
+  EXPECT_TRUE(out.status.armed);
+  EXPECT_TRUE(out.status.descent_authorised);
+  EXPECT_FALSE(out.command.engine_on);
+  EXPECT_GT(out.status.wait_range_m, 1e4);  // the site is 20 deg ahead: too far, wait
+  EXPECT_NEAR(out.status.predicted_gate_altitude_m, 500.0, 5.0);
+}
+
+// GIVEN an armed computer WHEN abort comes before ignition THEN it stays in orbit, engine off.
+TEST(GuidanceCommandsTest, AbortBeforeIgnitionStaysInOrbit) {
+  GuidanceCore core(Config{closed_loop()});
+  Inputs in;
+  core.enqueue({0, OperatorCommandType::kArm, 0.0, 0.0});
+  core.enqueue({s_to_ns(0.04), OperatorCommandType::kAbort, 0.0, 0.0});
+  core.step(s_to_ns(0.02), in);
+  const Outputs out = core.step(s_to_ns(0.04), in);
+  EXPECT_EQ(out.status.phase, Phase::kAbort);
+  EXPECT_FALSE(out.command.engine_on);
+}
+
+// GIVEN a computer receiving no IMU samples WHEN more than imu_timeout_s passes THEN it reports
+// safe mode (phase fault) and navigates on its model; a retarget with a bad site is rejected.
+TEST(GuidanceCommandsTest, StaleImuPutsTheComputerInSafeMode) {
+  GuidanceCore core(Config{closed_loop()});
+  Inputs in;
+  Outputs out = core.step(s_to_ns(0.02), in);
+  EXPECT_FALSE(out.status.safe_mode);
+  out = core.step(s_to_ns(0.2), in);
+  EXPECT_TRUE(out.status.safe_mode);
+  EXPECT_EQ(out.status.phase, Phase::kFault);
+  EXPECT_FALSE(out.command.engine_on);
+  EXPECT_FALSE(core.enqueue({s_to_ns(0.3), OperatorCommandType::kRetarget, 95.0, 0.0}));
 }
 
 }  // namespace

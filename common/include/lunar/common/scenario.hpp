@@ -124,13 +124,20 @@ struct GuidanceConfig {
   double touchdown_speed_mps = 0.8;        ///< commanded vertical speed at contact
   double velocity_gain_per_s = 0.5;        ///< terminal vertical velocity loop gain
   double position_bandwidth_radps = 0.15;  ///< terminal horizontal position loop natural frequency
+  double max_divert_m = 1000.0;            ///< retarget: largest miss at the gate the terminal phase may fly off
   double hold_altitude_m = 30.0;           ///< below this, hover until over the site
   double hold_radius_m = 3.0;              ///< horizontal error that ends the hover
   double max_tilt_deg = 25.0;              ///< terminal tilt limit (3 deg in the last metres)
   double cut_altitude_m = 0.0;             ///< engine cut at this navigated altitude (0: on contact only)
   double abort_altitude_m = 2000.0;        ///< abort: climb to and hold this altitude
   double imu_timeout_s = 0.1;              ///< no valid IMU sample for this long: safe mode
-  double nav_accel_sigma_mps2 = 1e-4;      ///< navigation process noise (accelerometer errors) [m/s^2/sqrt(Hz)]
+  double nav_attitude_sigma_deg =
+      0.0;  ///< navigation: attitude uncertainty, widens the altimeter's slant-range variance
+  double nav_accel_bias_walk =
+      1e-6;  ///< navigation: bias random walk [m/s^2/sqrt(s)] (also absorbs attitude drift x thrust)
+  double nav_accel_bias_sigma_mps2 =
+      0.0;                             ///< navigation: initial accelerometer bias uncertainty (turn-on bias) [m/s^2]
+  double nav_accel_sigma_mps2 = 1e-3;  ///< navigation process noise (accelerometer errors) [m/s^2/sqrt(Hz)]
 };
 
 /// The state ground tracking hands over before ignition: the scenario's initial state plus a

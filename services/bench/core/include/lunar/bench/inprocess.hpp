@@ -9,6 +9,7 @@
 
 #include "lunar/common/outcome.hpp"
 #include "lunar/common/scenario.hpp"
+#include "lunar/common/trajectory_recorder.hpp"
 #include "lunar/plant/plant_core.hpp"
 
 namespace lunar::bench {
@@ -24,6 +25,7 @@ struct InprocessResult {
 /// With trace, writes one CSV row per second of sim time (and at every phase change) of truth
 /// and guidance status: what a flight-software engineer looks at first.
 InprocessResult run_inprocess(const Scenario& sc, void (*progress)(const plant::Truth&, void*) = nullptr,
-                              void* user = nullptr, std::uint64_t progress_every = 1000, std::ostream* trace = nullptr);
+                              void* user = nullptr, std::uint64_t progress_every = 1000, std::ostream* trace = nullptr,
+                              TrajectoryRecorder* trajectory = nullptr);
 
 }  // namespace lunar::bench

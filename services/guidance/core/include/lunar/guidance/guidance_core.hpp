@@ -97,6 +97,7 @@ struct Status {
   double alpha_deg = 0.0;
   double crossing_angle_deg = 0.0;  ///< the paper's psi toward the site
   double thrust_to_mass_mps2 = 0.0;
+  double lateral_accel_mps2 = 0.0;  ///< braking: cross-range steering, out of the velocity plane
   double range_to_site_m = 0.0;
   double wait_range_m = 0.0;  ///< ignition wait: range to coast before ignition
   double time_to_go_s = 0.0;  ///< braking: predicted time to the gate

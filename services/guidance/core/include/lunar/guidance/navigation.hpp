@@ -5,8 +5,12 @@
 /// Doppler velocimeter's surface-relative velocity. Fixed-size Eigen matrices: no allocation after
 /// construction, nothing throws.
 ///
-/// Error state x = [dr_I (3), dv_I (3)]; covariance P (6 x 6). Propagation: F = [[I, I dt],
-/// [G dt, I]] with G the gravity gradient, Q from the accelerometer error density. Updates:
+/// Error state x = [dr_I (3), dv_I (3), b_B (3)], b_B the accelerometer bias in the body frame;
+/// covariance P (9 x 9). Propagation: F = [[I, I dt, 0], [G dt, I, -C_IB dt], [0, 0, I]] with G
+/// the gravity gradient, Q from the accelerometer noise density and the bias random walk. A
+/// turn-on bias of 2 mg grows into kilometres of position error before the altimeter is in
+/// range: without the bias states the filter would think itself right and gate the altimeter out.
+/// Updates:
 /// sequential scalar updates (altimeter: one row; velocimeter: three rows in body axes), each
 /// gated on its normalised innovation (chi-square, 1 degree of freedom, 25 = 5 sigma).
 
@@ -19,14 +23,18 @@
 namespace lunar::guidance {
 
 using Mat6 = Eigen::Matrix<double, 6, 6>;
-using Row6 = Eigen::Matrix<double, 1, 6>;
+using Mat9 = Eigen::Matrix<double, 9, 9>;
+using Row9 = Eigen::Matrix<double, 1, 9>;
 
 struct NavConfig {
   double accel_sigma_mps2 = 1e-4;       ///< accelerometer error density [m/s^2/sqrt(Hz)]
-  double altimeter_sigma_m = 0.0;       ///< range noise (a floor of 1 cm is applied)
+  double accel_bias_sigma_mps2 = 0.0;   ///< initial accelerometer bias uncertainty, per axis
+  double accel_bias_walk = 1e-6;        ///< bias random walk [m/s^2/sqrt(s)]
+  double attitude_sigma_rad = 0.0;      ///< attitude uncertainty: slant range error rho tan(incidence) sigma
+  double altimeter_sigma_m = 0.0;       ///< range noise (a floor of 10 cm is applied)
   double altimeter_bias_m = 0.0;        ///< known bias magnitude, added as uncertainty
   double altimeter_max_range_m = 20e3;  ///< beyond this a sample is not used
-  double velocimeter_sigma_mps = 0.0;   ///< per axis (a floor of 1 mm/s is applied)
+  double velocimeter_sigma_mps = 0.0;   ///< per axis (a floor of 1 cm/s is applied)
   double velocimeter_bias_mps = 0.0;
   double gate_chi2 = 25.0;  ///< innovation gate
 };
@@ -62,21 +70,24 @@ class Navigator {
   const Vec3& r_I_m() const { return r_; }
   const Vec3& v_I_mps() const { return v_; }
   const Quat& q_IB() const { return q_; }
-  const Mat6& P() const { return P_; }
+  /// Covariance of position and velocity.
+  Mat6 P() const { return P_.topLeftCorner<6, 6>(); }
+  const Vec3& accel_bias_B() const { return b_; }
   std::int64_t t_ns() const { return t_ns_; }
   const NavCounters& counters() const { return counters_; }
 
  private:
   void propagate_covariance(double dt_s, double accel_sigma) noexcept;
   /// Scalar update with measurement row H, innovation nu and variance R; false when gated out.
-  bool scalar_update(const Row6& H, double nu, double R) noexcept;
+  bool scalar_update(const Row9& H, double nu, double R) noexcept;
 
   MoonModel moon_;
   NavConfig cfg_;
   Vec3 r_ = Vec3::Zero();
   Vec3 v_ = Vec3::Zero();
   Quat q_ = Quat::Identity();
-  Mat6 P_ = Mat6::Zero();
+  Vec3 b_ = Vec3::Zero();
+  Mat9 P_ = Mat9::Zero();
   std::int64_t t_ns_ = 0;
   NavCounters counters_;
 };
