@@ -102,8 +102,14 @@ void Navigator::update_altimeter(double range_m, const Vec3& beam_B) noexcept {
   }
   const double sq = std::sqrt(disc);
   const double predicted = -b - sq;
+  // Only the radial part of the gradient: the slant range's dependence on horizontal position
+  // (through the incidence angle, rho tan(theta) / |r| per metre) is of the order of its
+  // dependence on the attitude, which the filter does not estimate; letting it through would
+  // move the horizontal position by kilometres to explain an attitude error.
+  const Vec3 up = r_.normalized();
+  const Vec3 grad = -d - (b * d - r_) / sq;
   Row9 H = Row9::Zero();
-  H.segment<3>(0) = (-d - (b * d - r_) / sq).transpose();
+  H.segment<3>(0) = (grad.dot(up) * up).transpose();
   const double sigma = std::max(cfg_.altimeter_sigma_m, 0.1);  // floor: the sphere is a model too
   // An attitude error tilts the beam: at incidence theta the slant range moves by rho tan(theta)
   // per radian.
