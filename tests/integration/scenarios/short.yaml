@@ -1,7 +1,7 @@
 # Integration-test scenario: the nominal vehicle and orbit, 20 s of sim time (ignition at 10 s).
 # (equatorial, prograde) to a site on the equator, ideal sensors, Moon rotation on.
-# Foundation stage: the ignition time and braking thrust/mass are fixed here; targeting with the
-# descent library (guidance issue) will choose them.
+# Open loop (fixed ignition at 10 s, constant thrust/mass): a short run whose every sample the
+# determinism, failure, real-time and isolation tests can check.
 name: short
 seed: 1
 duration_s: 20
