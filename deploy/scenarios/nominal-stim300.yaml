@@ -67,7 +67,8 @@ guidance:
   # 10 deg/h gyro bias times the thrust, which looks like a growing body-frame bias.
   nav_accel_bias_sigma_mps2: 0.05
   nav_accel_bias_walk: 0.003
-  nav_attitude_sigma_deg: 1.0
+  nav_attitude_sigma_deg: 1.5
+  max_divert_m: 300
 commands:
   - {t_s: 1, command: arm}
   - {t_s: 2, command: descend}

@@ -405,6 +405,14 @@ Command GuidanceCore::terminal(const Frame& f) noexcept {
   const double v_profile = std::sqrt(g.touchdown_speed_mps * g.touchdown_speed_mps + 2.0 * g.terminal_decel_mps2 * h);
   double v_ref = std::min(v_profile, g.terminal_max_descent_mps);
   double a_ff = v_profile < g.terminal_max_descent_mps ? g.terminal_decel_mps2 : 0.0;
+  // A long divert is flown while descending, where the tilt limit is wide, not in the hover:
+  // descend no faster than reaching the hold altitude when over the site allows.
+  const double t_arrive = 2.0 * dist / std::max(v_cap, 0.5);
+  const double v_divert = std::max(h - g.hold_altitude_m, 0.0) / std::max(t_arrive, 1.0);
+  if (dist > g.hold_radius_m && v_divert < v_ref) {
+    v_ref = v_divert;
+    a_ff = 0.0;
+  }
   const bool hold = h < g.hold_altitude_m && (dist > g.hold_radius_m || f.v_h.norm() > 0.3);
   if (hold) {
     v_ref = 0.0;
@@ -469,6 +477,25 @@ Command GuidanceCore::open_loop(std::int64_t t_ns, const Frame& f) noexcept {
   return coast(f);
 }
 
+void GuidanceCore::limit_divert(const Frame& f, std::int64_t t_ns) noexcept {
+  // At the gate: a site farther than max_divert_m is out of the terminal phase's reach (its
+  // propellant is for a vertical descent and a short divert). Aim at the point max_divert_m from
+  // here toward the site instead, and say so; the miss is still measured from the site.
+  const Vec3 site_now = moon_.surface_unit_I(site_lat_deg_, site_lon_deg_, t_ns);
+  const double dist = moon_.radius_m() * std::atan2(f.up.cross(site_now).norm(), f.up.dot(site_now));
+  const double max_divert = cfg_.scenario.guidance.max_divert_m;
+  if (dist <= max_divert) {
+    return;
+  }
+  Vec3 toward = site_now - site_now.dot(f.up) * f.up;
+  toward = toward.norm() > 1e-12 ? Vec3(toward.normalized()) : Vec3::Zero();
+  const double k = max_divert / moon_.radius_m();
+  const Vec3 aim = (f.up * std::cos(k) + toward * std::sin(k)).normalized();
+  site_lat_deg_ = std::asin(std::clamp(aim.z(), -1.0, 1.0)) * kRadToDeg;
+  site_lon_deg_ = (std::atan2(aim.y(), aim.x()) - moon_.omega_I().z() * ns_to_s(t_ns)) * kRadToDeg;
+  ++status_.diverts_limited;
+}
+
 Command GuidanceCore::steer(std::int64_t t_ns, const Frame& f) noexcept {
   const auto& g = cfg_.scenario.guidance;
   if (flight_phase_ == Phase::kTerminal && (contact_ || (g.cut_altitude_m > 0.0 && f.altitude <= g.cut_altitude_m))) {
@@ -494,6 +521,7 @@ Command GuidanceCore::steer(std::int64_t t_ns, const Frame& f) noexcept {
     const bool must_stop = f.v_down > 0.0 && net > 0.0 && f.altitude < 1.5 * f.v_down * f.v_down / (2.0 * net);
     if (f.speed <= g.gate_speed_mps || f.altitude <= g.gate_altitude_m || must_stop) {
       flight_phase_ = Phase::kTerminal;
+      limit_divert(f, t_ns);
     }
   }
   switch (flight_phase_) {

@@ -131,7 +131,9 @@ void Navigator::update_velocimeter(const Vec3& v_rel_B_mps) noexcept {
   Eigen::Matrix3d W;  // [w x]
   W << 0.0, -w.z(), w.y(), w.z(), 0.0, -w.x(), -w.y(), w.x(), 0.0;
   const double sigma = std::max(cfg_.velocimeter_sigma_mps, 0.01);
-  const double var = sigma * sigma + cfg_.velocimeter_bias_mps * cfg_.velocimeter_bias_mps;
+  // An attitude error rotates the measured vector: |v| sigma_attitude per axis.
+  const double att = moon_.v_rel_I(r_, v_).norm() * cfg_.attitude_sigma_rad;
+  const double var = sigma * sigma + cfg_.velocimeter_bias_mps * cfg_.velocimeter_bias_mps + att * att;
   bool all = true;
   for (int i = 0; i < 3; ++i) {
     const Vec3 predicted = C_BI * moon_.v_rel_I(r_, v_);  // recomputed after each row's update

@@ -107,6 +107,7 @@ struct Status {
   std::uint32_t rejected_samples = 0;
   std::uint32_t imu_gaps = 0;
   std::uint32_t rejected_commands = 0;
+  std::uint32_t diverts_limited = 0;  ///< the gate was farther from the site than max_divert_m
   std::uint32_t altimeter_updates = 0;
   std::uint32_t velocimeter_updates = 0;
   std::uint32_t rejected_innovations = 0;
@@ -136,6 +137,7 @@ class GuidanceCore {
   struct Frame;  // local geometry of one cycle
   void execute_commands(std::int64_t t_ns, const Frame& f) noexcept;
   Command steer(std::int64_t t_ns, const Frame& f) noexcept;
+  void limit_divert(const Frame& f, std::int64_t t_ns) noexcept;
   Command coast(const Frame& f) noexcept;
   Command ignition_wait(const Frame& f) noexcept;
   void ignite(const Frame& f, double N) noexcept;

@@ -30,7 +30,8 @@ struct NavConfig {
   double accel_sigma_mps2 = 1e-4;       ///< accelerometer error density [m/s^2/sqrt(Hz)]
   double accel_bias_sigma_mps2 = 0.0;   ///< initial accelerometer bias uncertainty, per axis
   double accel_bias_walk = 1e-6;        ///< bias random walk [m/s^2/sqrt(s)]
-  double attitude_sigma_rad = 0.0;      ///< attitude uncertainty: slant range error rho tan(incidence) sigma
+  double attitude_sigma_rad = 0.0;      ///< attitude uncertainty: widens the altimeter (rho tan(incidence) sigma) and
+                                        ///< velocimeter (|v| sigma) variances
   double altimeter_sigma_m = 0.0;       ///< range noise (a floor of 10 cm is applied)
   double altimeter_bias_m = 0.0;        ///< known bias magnitude, added as uncertainty
   double altimeter_max_range_m = 20e3;  ///< beyond this a sample is not used
