@@ -35,7 +35,7 @@ lunar_add_test(NAME imu_core_test LABEL unit SOURCES services/imu/imu_core_test.
 lunar_add_test(NAME guidance_core_test LABEL unit SOURCES services/guidance/guidance_core_test.cpp
   LIBS lunar_guidance_core lunar_imu_core lunar_plant_core)
 lunar_add_test(NAME guidance_no_alloc_test LABEL unit SOURCES services/guidance/guidance_no_alloc_test.cpp
-  LIBS lunar_guidance_core lunar_imu_core lunar_plant_core)
+  LIBS lunar_bench_core)
 lunar_add_test(NAME monitor_core_test LABEL unit SOURCES services/monitor/monitor_core_test.cpp LIBS lunar_monitor_core)
 lunar_add_test(NAME bench_core_test LABEL unit SOURCES services/bench/bench_core_test.cpp LIBS lunar_bench_core)
 lunar_add_test(NAME dds_test LABEL unit SOURCES dds/dds_test.cpp LIBS lunar::dds)

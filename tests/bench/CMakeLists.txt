@@ -6,5 +6,4 @@ target_link_libraries(bench_descent PRIVATE lunar::descent nlohmann_json::nlohma
 add_executable(bench_models bench_models.cpp)
 target_link_libraries(bench_models PRIVATE lunar_plant_core lunar_imu_core nlohmann_json::nlohmann_json lunar_warnings)
 add_executable(bench_guidance bench_guidance.cpp)
-target_link_libraries(bench_guidance PRIVATE lunar_guidance_core lunar_imu_core lunar_plant_core nlohmann_json::nlohmann_json
-                      lunar_warnings)
+target_link_libraries(bench_guidance PRIVATE lunar_bench_core nlohmann_json::nlohmann_json lunar_warnings)

@@ -1,5 +1,5 @@
 // Cost of one guidance step (JSON): the flight computer's GuidanceCore::step in closed loop on the
-// nominal scenario, plant and sensors in this process (their time is not counted), with the
+// nominal scenario, in the bench's in-process run (their time is not counted), with the
 // analytical predictor (advanced tau solution, calibrated against the numerical one every
 // predictor_calibration_s) and with the numerical predictor (Odeint every evaluation). Medians
 // and percentiles over the cycles of each phase, both predictors measured side by side in one run.
@@ -13,27 +13,13 @@
 #include <string>
 #include <vector>
 
-#include "lunar/common/schedule.hpp"
+#include "lunar/bench/inprocess.hpp"
+#include "lunar/common/time.hpp"
 #include "lunar/guidance/guidance_core.hpp"
-#include "lunar/imu/imu_core.hpp"
-#include "lunar/plant/plant_core.hpp"
 
 namespace {
 
 using namespace lunar;
-
-imu::TruthInput to_imu(const plant::Truth& t) {
-  imu::TruthInput in;
-  in.t_ns = t.t_ns;
-  in.interval_start_ns = t.interval_start_ns;
-  in.r_I_m = t.r_I_m;
-  in.v_I_mps = t.v_I_mps;
-  in.q_IB = t.q_IB;
-  in.dv_B_mps = t.dv_B_mps;
-  in.dtheta_B_rad = t.dtheta_B_rad;
-  in.contact = t.contact;
-  return in;
-}
 
 nlohmann::json stats(std::vector<double> v) {
   if (v.empty()) {
@@ -44,55 +30,24 @@ nlohmann::json stats(std::vector<double> v) {
   return {{"cycles", v.size()}, {"median_ns", at(0.5)}, {"p90_ns", at(0.9)}, {"max_ns", v.back()}};
 }
 
+/// Times every GuidanceCore::step of the bench's own in-process run, by the phase it ends in.
+struct TimingHook : bench::GuidanceHook {
+  std::chrono::steady_clock::time_point t0;
+  std::map<std::string, std::vector<double>> by_phase;
+  void before_call() override { t0 = std::chrono::steady_clock::now(); }
+  void after_step(const guidance::Outputs& out) override {
+    const double ns = std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count();
+    by_phase[guidance::phase_name(out.status.phase)].push_back(ns);
+  }
+};
+
 nlohmann::json run(Scenario sc, const std::string& predictor, double seconds) {
   sc.guidance.predictor = predictor;
   sc.duration_ns = s_to_ns(seconds);
-  plant::PlantCore plant(plant::Config{sc});
-  imu::ImuCore sensors(imu::Config{sc});
-  guidance::GuidanceCore gnc(guidance::Config{sc});
-  for (const auto& c : guidance::timeline_commands(sc)) {
-    gnc.enqueue(c);
-  }
-  const Schedule sched(sc.rates);
-  guidance::Inputs gin;
-  plant::Command cmd;
-  cmd.u_thrust_I = plant.truth().q_IB * Vec3::UnitX();
-  std::map<std::string, std::vector<double>> by_phase;
-  sensors.step(0, to_imu(plant.truth()));
-  while (true) {
-    const std::int64_t t = plant.truth().t_ns;
-    if (sched.guidance_due(t)) {
-      const auto t0 = std::chrono::steady_clock::now();
-      const guidance::Outputs out = gnc.step(t, gin);
-      const double ns = std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count();
-      by_phase[guidance::phase_name(out.status.phase)].push_back(ns);
-      gin.imu_count = 0;
-      gin.altimeter.reset();
-      gin.velocimeter.reset();
-      cmd.engine_on = out.command.engine_on;
-      cmd.throttle = out.command.throttle;
-      cmd.u_thrust_I = out.command.u_thrust_I;
-    }
-    const plant::Truth& truth = plant.step(t + sched.bus_step_ns(), cmd);
-    if (plant.end()) {
-      break;
-    }
-    const imu::Outputs so = sensors.step(truth.t_ns, to_imu(truth));
-    if (so.imu && gin.imu_count < guidance::kMaxImuPerCycle) {
-      const auto& s = *so.imu;
-      gin.imu[gin.imu_count++] = guidance::ImuInput{s.t_ns, s.interval_ns, s.dv_B_mps, s.dtheta_B_rad, s.status};
-    }
-    if (so.altimeter) {
-      gin.altimeter = guidance::AltimeterInput{so.altimeter->t_ns, so.altimeter->range_m, so.altimeter->valid,
-                                               so.altimeter->contact};
-    }
-    if (so.velocimeter) {
-      gin.velocimeter =
-          guidance::VelocimeterInput{so.velocimeter->t_ns, so.velocimeter->v_rel_B_mps, so.velocimeter->valid};
-    }
-  }
+  TimingHook hook;
+  bench::run_inprocess(sc, nullptr, nullptr, 1000, nullptr, nullptr, &hook);
   nlohmann::json j;
-  for (auto& [phase, v] : by_phase) {
+  for (auto& [phase, v] : hook.by_phase) {
     j[phase] = stats(v);
   }
   return j;

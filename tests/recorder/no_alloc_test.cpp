@@ -9,38 +9,11 @@
 #include <utility>
 #include <vector>
 
+#include "../support/alloc_counter.hpp"
 #include "lunar/common/constants.hpp"
 #include "lunar/common/trajectory_recorder.hpp"
 
-namespace {
-std::atomic<long> g_allocations{0};
-}  // namespace
-
-// The replacement operators below pair malloc with free on purpose.
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-
-void* operator new(std::size_t n) {
-  g_allocations.fetch_add(1);
-  if (void* p = std::malloc(n == 0 ? 1 : n)) {
-    return p;
-  }
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) {
-  return operator new(n);
-}
-void operator delete(void* p) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, std::size_t) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p, std::size_t) noexcept {
-  std::free(p);
-}
+using lunar::test::g_allocations;
 
 namespace lunar {
 namespace {

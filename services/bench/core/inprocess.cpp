@@ -23,13 +23,18 @@ imu::TruthInput to_imu(const plant::Truth& t) {
 }  // namespace
 
 InprocessResult run_inprocess(const Scenario& sc, void (*progress)(const plant::Truth&, void*), void* user,
-                              std::uint64_t progress_every, std::ostream* trace, TrajectoryRecorder* trajectory) {
+                              std::uint64_t progress_every, std::ostream* trace, TrajectoryRecorder* trajectory,
+                              GuidanceHook* hook) {
   plant::PlantCore plant(plant::Config{sc});
   imu::ImuCore sensors(imu::Config{sc});
   guidance::GuidanceCore gnc(guidance::Config{sc});
   const Schedule sched(sc.rates);
+  GuidanceHook no_hook;
+  GuidanceHook& h = hook != nullptr ? *hook : no_hook;
   for (const guidance::OperatorCommand& c : guidance::timeline_commands(sc)) {
+    h.before_call();
     gnc.enqueue(c);  // the scripted timeline, time-tagged, as lunar-bench sends it
+    h.after_enqueue();
   }
 
   guidance::Inputs gin;
@@ -51,7 +56,9 @@ InprocessResult run_inprocess(const Scenario& sc, void (*progress)(const plant::
   while (true) {
     const std::int64_t t = plant.truth().t_ns;
     if (sched.guidance_due(t)) {
+      h.before_call();
       const guidance::Outputs out = gnc.step(t, gin);
+      h.after_step(out);
       gin.imu_count = 0;
       gin.altimeter.reset();
       gin.velocimeter.reset();

@@ -131,7 +131,6 @@ void Predictor::calibrate(const PredictorState& s, double N, bool fit_tau) noexc
     k_loss_ = k_loss;
     k_path_ = k_path;
   }
-  ++calibrations_;
 }
 
 template <typename F>

@@ -10,6 +10,7 @@
 #include "lunar/common/outcome.hpp"
 #include "lunar/common/scenario.hpp"
 #include "lunar/common/trajectory_recorder.hpp"
+#include "lunar/guidance/guidance_core.hpp"
 #include "lunar/plant/plant_core.hpp"
 
 namespace lunar::bench {
@@ -21,11 +22,21 @@ struct InprocessResult {
   plant::Truth final_truth;
 };
 
+/// Observer of the flight computer's calls in an in-process run (benchmarks time them, tests
+/// count what they allocate): called right before and right after every enqueue of the
+/// scenario's timeline and every GuidanceCore::step.
+struct GuidanceHook {
+  virtual ~GuidanceHook() = default;
+  virtual void before_call() {}
+  virtual void after_enqueue() {}
+  virtual void after_step(const guidance::Outputs& /*out*/) {}
+};
+
 /// Runs the scenario to its end. Called every progress_every steps with the current truth.
 /// With trace, writes one CSV row per second of sim time (and at every phase change) of truth
 /// and guidance status: what a flight-software engineer looks at first.
 InprocessResult run_inprocess(const Scenario& sc, void (*progress)(const plant::Truth&, void*) = nullptr,
                               void* user = nullptr, std::uint64_t progress_every = 1000, std::ostream* trace = nullptr,
-                              TrajectoryRecorder* trajectory = nullptr);
+                              TrajectoryRecorder* trajectory = nullptr, GuidanceHook* hook = nullptr);
 
 }  // namespace lunar::bench

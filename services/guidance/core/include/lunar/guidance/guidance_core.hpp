@@ -131,8 +131,6 @@ class GuidanceCore {
   /// bus step, the navigation state and the status. Never throws, never allocates.
   Outputs step(std::int64_t t_ns, const Inputs& in) noexcept;
 
-  const Predictor& predictor() const { return predictor_; }
-
  private:
   struct Frame;  // local geometry of one cycle
   void execute_commands(std::int64_t t_ns, const Frame& f) noexcept;

@@ -51,7 +51,6 @@ class Predictor {
   /// Analytical only: fit the scale factors (and with fit_tau the integer tau, 1..3) to one
   /// numerical prediction from this state.
   void calibrate(const PredictorState& s, double N_mps2, bool fit_tau) noexcept;
-  int calibrations() const { return calibrations_; }
 
   Prediction predict(const PredictorState& s, double N_mps2) const noexcept;
 
@@ -62,7 +61,6 @@ class Predictor {
 
   PredictorKind kind() const { return kind_; }
   int tau() const { return tau_; }
-  double path_scale() const { return k_path_; }
 
  private:
   descent::Params params(const PredictorState& s, double N) const noexcept;
@@ -82,7 +80,6 @@ class Predictor {
   double k_t_ = 1.0;
   double k_loss_ = 1.0;
   double k_path_ = 1.0;
-  int calibrations_ = 0;
 };
 
 }  // namespace lunar::guidance
