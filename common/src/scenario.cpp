@@ -324,6 +324,7 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& file) {
     Section s = top.sub("sensors");
     SensorsConfig& z = sc.sensors;
     z.imu = s.text("imu", z.imu, {"ideal", "stim300", "ln200s"});
+    z.imu_gyro_calibrated_bias_dph = s.optional_number("imu_gyro_calibrated_bias_dph", 0.0, 3600.0);
     z.altimeter_max_range_m = s.number("altimeter_max_range_m", z.altimeter_max_range_m, 0.0, 1e7, true);
     z.altimeter_noise_m = s.number("altimeter_noise_m", z.altimeter_noise_m, 0.0, 1e4);
     z.altimeter_bias_m = s.number("altimeter_bias_m", z.altimeter_bias_m, -1e4, 1e4);
@@ -366,11 +367,15 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& file) {
     g.max_divert_m = s.number("max_divert_m", g.max_divert_m, 0.0, 20000.0);
     g.hold_altitude_m = s.number("hold_altitude_m", g.hold_altitude_m, 0.0, 1000.0);
     g.hold_radius_m = s.number("hold_radius_m", g.hold_radius_m, 0.0, 1000.0, true);
+    g.pinpoint_sigma_m = s.number("pinpoint_sigma_m", g.pinpoint_sigma_m, 0.0, 1e6, true);
     g.max_tilt_deg = s.number("max_tilt_deg", g.max_tilt_deg, 3.0, 60.0);
     g.cut_altitude_m = s.number("cut_altitude_m", g.cut_altitude_m, 0.0, 10.0);
     g.abort_altitude_m = s.number("abort_altitude_m", g.abort_altitude_m, 50.0, 200e3);
     g.imu_timeout_s = s.number("imu_timeout_s", g.imu_timeout_s, 0.0, 60.0, true);
-    g.nav_attitude_sigma_deg = s.number("nav_attitude_sigma_deg", g.nav_attitude_sigma_deg, 0.0, 10.0);
+    g.nav_gyro_sigma_dpsh = s.number("nav_gyro_sigma_dpsh", g.nav_gyro_sigma_dpsh, 0.0, 100.0, true);
+    g.nav_gyro_bias_sigma_dph = s.number("nav_gyro_bias_sigma_dph", g.nav_gyro_bias_sigma_dph, 0.0, 3600.0);
+    g.nav_gyro_bias_walk = s.number("nav_gyro_bias_walk", g.nav_gyro_bias_walk, 0.0, 100.0);
+    g.nav_zero_g_calibration = s.boolean("nav_zero_g_calibration", g.nav_zero_g_calibration);
     g.nav_accel_bias_walk = s.number("nav_accel_bias_walk", g.nav_accel_bias_walk, 0.0, 1.0);
     g.nav_accel_bias_sigma_mps2 = s.number("nav_accel_bias_sigma_mps2", g.nav_accel_bias_sigma_mps2, 0.0, 10.0);
     g.nav_accel_sigma_mps2 = s.number("nav_accel_sigma_mps2", g.nav_accel_sigma_mps2, 0.0, 10.0, true);

@@ -39,6 +39,11 @@ rates:
   guidance_hz: 50
 sensors:
   imu: stim300
+  # Before the handover the spacecraft calibrates its gyros against the star tracker in orbit (the
+  # bench has no star tracker: it flies the result): the compensated rates keep a turn-on bias of
+  # the datasheet's bias instability, 0.3 deg/h, instead of the unit's 10 deg/h. Uncalibrated, the
+  # attitude drifts 2 deg before the altimeter is in range and the altitude is 5 km off there.
+  imu_gyro_calibrated_bias_dph: 0.3
   altimeter_max_range_m: 20000
   altimeter_noise_m: 0.5
   altimeter_bias_m: 0.2
@@ -62,12 +67,17 @@ guidance:
   terminal_max_descent_mps: 15
   velocity_gain_per_s: 1.0
   touchdown_speed_mps: 0.6
+  # The navigation filter's model of the IMU, from the same datasheet: white noise (0.06 m/s/sqrt(h)
+  # doubled for the scale-factor and misalignment errors that appear under thrust), the 2 mg
+  # accelerometer turn-on bias (calibrated by the filter in free fall before ignition), the
+  # calibrated gyro's 0.3 deg/h, ARW 0.15 deg/sqrt(h), bias walks for the 0.05 mg and 0.3 deg/h
+  # instabilities.
   nav_accel_sigma_mps2: 0.002
-  # Body-frame accelerometer bias states: the 2 mg turn-on bias, and the attitude drift of a
-  # 10 deg/h gyro bias times the thrust, which looks like a growing body-frame bias.
-  nav_accel_bias_sigma_mps2: 0.05
-  nav_accel_bias_walk: 0.003
-  nav_attitude_sigma_deg: 1.5
+  nav_accel_bias_sigma_mps2: 0.02
+  nav_accel_bias_walk: 0.0002
+  nav_gyro_sigma_dpsh: 0.15
+  nav_gyro_bias_sigma_dph: 0.3
+  nav_gyro_bias_walk: 0.01
   max_divert_m: 300
 commands:
   - {t_s: 1, command: arm}

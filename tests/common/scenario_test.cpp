@@ -78,6 +78,15 @@ TEST(ScenarioTest, SensorModelsAndTheirErrorsAreRangeChecked) {
   EXPECT_EQ(error_of("sensors: {altimeter_noise_m: -1}"), "test.yaml: sensors.altimeter_noise_m = -1: must be in [0, 10000]");
   EXPECT_EQ(error_of("sensors: {altimeter_dropout_probability: 1.5}"),
             "test.yaml: sensors.altimeter_dropout_probability = 1.5: must be in [0, 1]");
+  EXPECT_FALSE(sc.sensors.imu_gyro_calibrated_bias_dph.has_value());
+  EXPECT_DOUBLE_EQ(*parse_scenario("sensors: {imu_gyro_calibrated_bias_dph: 0.3}", "s.yaml").sensors.imu_gyro_calibrated_bias_dph,
+                   0.3);
+  EXPECT_EQ(error_of("sensors: {imu_gyro_calibrated_bias_dph: -0.1}"),
+            "test.yaml: sensors.imu_gyro_calibrated_bias_dph = -0.1: must be in [0, 3600]");
+  EXPECT_EQ(error_of("guidance: {nav_gyro_bias_sigma_dph: 4000}"),
+            "test.yaml: guidance.nav_gyro_bias_sigma_dph = 4000: must be in [0, 3600]");
+  EXPECT_EQ(error_of("guidance: {nav_zero_g_calibration: sometimes}").find("guidance.nav_zero_g_calibration"), 11u);
+  EXPECT_EQ(error_of("guidance: {pinpoint_sigma_m: 0}"), "test.yaml: guidance.pinpoint_sigma_m = 0: must be in (0, 1000000]");
 }
 
 }  // namespace

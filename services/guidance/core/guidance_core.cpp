@@ -19,7 +19,10 @@ NavConfig nav_config(const Scenario& sc) {
   n.accel_sigma_mps2 = sc.guidance.nav_accel_sigma_mps2;
   n.accel_bias_sigma_mps2 = sc.guidance.nav_accel_bias_sigma_mps2;
   n.accel_bias_walk = sc.guidance.nav_accel_bias_walk;
-  n.attitude_sigma_rad = sc.guidance.nav_attitude_sigma_deg * kDegToRad;
+  n.gyro_sigma_radps = sc.guidance.nav_gyro_sigma_dpsh * kDegToRad / 60.0;             // [deg/sqrt(h)] -> [rad/sqrt(s)]
+  n.gyro_bias_sigma_radps = sc.guidance.nav_gyro_bias_sigma_dph * kDegToRad / 3600.0;  // [deg/h] -> [rad/s]
+  n.gyro_bias_walk = sc.guidance.nav_gyro_bias_walk * kDegToRad / 3600.0;
+  n.zero_g_calibration = sc.guidance.nav_zero_g_calibration;
   n.altimeter_sigma_m = sc.sensors.altimeter_noise_m;
   n.altimeter_bias_m = sc.sensors.altimeter_bias_m;
   n.altimeter_max_range_m = sc.sensors.altimeter_max_range_m;
@@ -133,7 +136,7 @@ void GuidanceCore::reset(std::int64_t t0_ns) {
   const auto& h = sc.handover;
   nav_.init(t0_ns, s0.r_I_m + h.position_sigma_m * dr, s0.v_I_mps + h.velocity_sigma_mps * dv,
             (s0.q_IB * quat_from_rotvec(h.attitude_sigma_deg * kDegToRad * dq)).normalized(), h.position_sigma_m,
-            h.velocity_sigma_mps);
+            h.velocity_sigma_mps, h.attitude_sigma_deg * kDegToRad);
   mass_kg_ = s0.mass_kg;
   status_ = Status{};
   flight_phase_ = Phase::kCoast;
@@ -141,6 +144,7 @@ void GuidanceCore::reset(std::int64_t t0_ns) {
   contact_ = false;
   last_step_ns_ = t0_ns;
   last_imu_ns_ = t0_ns;
+  engine_off_since_ns_ = t0_ns;
   last_thrust_N_ = 0.0;
   last_u_thrust_I_ = s0.q_IB * Vec3::UnitX();
   site_lat_deg_ = sc.site.lat_deg;
@@ -151,6 +155,7 @@ void GuidanceCore::reset(std::int64_t t0_ns) {
   corrector_frozen_ = false;
   pending_count_ = 0;
   burn_done_ = false;
+  pinpoint_ = true;
   abort_powered_ = false;
   abort_target_m_ = 0.0;
   last_verdict_ = descent::TargetingVerdict::kUnreachable;
@@ -390,6 +395,9 @@ Command GuidanceCore::terminal(const Frame& f) noexcept {
   const Vec3 S = moon_.radius_m() * f.site;
   Vec3 e = nav_.r_I_m() - S;
   e -= e.dot(f.up) * f.up;
+  if (!pinpoint_) {
+    e.setZero();  // the horizontal velocity nulled, wherever that is
+  }
   const double w = g.position_bandwidth_radps;
   const double kv = 2.0 * 0.9 * w;
   const double a_h_lim = f.gravity * std::tan(tilt);
@@ -417,9 +425,12 @@ Command GuidanceCore::terminal(const Frame& f) noexcept {
   if (hold) {
     v_ref = 0.0;
     a_ff = 0.0;
-    status_.message = "terminal: hover, translating over the site";
+    status_.message =
+        pinpoint_ ? "terminal: hover, translating over the site" : "terminal: hover, nulling the velocity";
   } else {
-    status_.message = "terminal: vertical descent";
+    status_.message = pinpoint_
+                          ? "terminal: vertical descent"
+                          : "terminal: vertical descent, velocity nulled (position not known well enough to pinpoint)";
   }
   double a_up = f.gravity + a_ff - g.velocity_gain_per_s * (v_ref - f.v_down);
   a_up = std::clamp(a_up, f.a_min, f.a_max);
@@ -521,7 +532,16 @@ Command GuidanceCore::steer(std::int64_t t_ns, const Frame& f) noexcept {
     const bool must_stop = f.v_down > 0.0 && net > 0.0 && f.altitude < 1.5 * f.v_down * f.v_down / (2.0 * net);
     if (f.speed <= g.gate_speed_mps || f.altitude <= g.gate_altitude_m || must_stop) {
       flight_phase_ = Phase::kTerminal;
-      limit_divert(f, t_ns);
+      // Pinpoint only where the navigation knows where it is: with the horizontal position
+      // unobservable (no terrain-relative sensor) its uncertainty is kilometres, a divert toward
+      // the site would chase the estimate's corrections, and the terminal phase nulls the
+      // horizontal velocity instead.
+      const Mat6 P = nav_.P();
+      const Eigen::Matrix3d Ph = (Eigen::Matrix3d::Identity() - f.up * f.up.transpose()) * P.topLeftCorner<3, 3>();
+      pinpoint_ = std::sqrt(std::max(Ph.trace(), 0.0)) <= g.pinpoint_sigma_m;
+      if (pinpoint_) {
+        limit_divert(f, t_ns);
+      }
     }
   }
   switch (flight_phase_) {
@@ -574,6 +594,14 @@ Outputs GuidanceCore::step(std::int64_t t_ns, const Inputs& in) noexcept {
       vel_pending = false;
     }
   };
+
+  // Free fall: in orbit with the engine commanded off for longer than its tail-off (five lag
+  // time constants, at least 2 s), never on the ground. Then the accelerometers read their bias.
+  const bool unpowered_phase = flight_phase_ == Phase::kCoast || flight_phase_ == Phase::kIgnitionWait ||
+                               (flight_phase_ == Phase::kAbort && !abort_powered_);
+  const double tail_off_s = std::max(2.0, 5.0 * veh.thrust_time_constant_s);
+  nav_.set_free_fall(unpowered_phase && last_thrust_N_ == 0.0 && !contact_ &&
+                     ns_to_s(t_ns - engine_off_since_ns_) > tail_off_s);
 
   const std::size_t n = std::min(in.imu_count, kMaxImuPerCycle);
   for (std::size_t i = 0; i < n; ++i) {
@@ -653,6 +681,9 @@ Outputs GuidanceCore::step(std::int64_t t_ns, const Inputs& in) noexcept {
     ++status_.rejected_samples;
   }
   last_thrust_N_ = out.command.engine_on ? out.command.throttle * veh.max_thrust_N : 0.0;
+  if (last_thrust_N_ > 0.0) {
+    engine_off_since_ns_ = t_ns;
+  }
   last_u_thrust_I_ = out.command.u_thrust_I;
   last_step_ns_ = t_ns;
 

@@ -16,10 +16,18 @@ void Config::validate() const {
   }
 }
 
+ImuSpec flight_imu_spec(const SensorsConfig& sensors) {
+  ImuSpec spec = imu_spec(sensors.imu);
+  if (sensors.imu_gyro_calibrated_bias_dph) {
+    spec.gyro.turn_on_bias = *sensors.imu_gyro_calibrated_bias_dph * kDegToRad / 3600.0;
+  }
+  return spec;
+}
+
 ImuCore::ImuCore(const Config& cfg)
     : cfg_(cfg),
       moon_(cfg.scenario.moon),
-      errors_(imu_spec(cfg.scenario.sensors.imu), cfg.scenario.seed * 2 + 1),
+      errors_(flight_imu_spec(cfg.scenario.sensors), cfg.scenario.seed * 2 + 1),
       rng_(cfg.scenario.seed * 2 + 2) {
   cfg_.validate();
   bias_jump_done_.assign(cfg_.scenario.faults.size(), false);
@@ -106,8 +114,8 @@ void ImuCore::reset(std::int64_t t0_ns) {
 
 namespace {
 bool finite(const TruthInput& in) {
-  return in.r_I_m.allFinite() && in.v_I_mps.allFinite() && in.q_IB.coeffs().allFinite() &&
-         in.dv_B_mps.allFinite() && in.dtheta_B_rad.allFinite() && std::fabs(in.q_IB.norm() - 1.0) < 1e-6;
+  return in.r_I_m.allFinite() && in.v_I_mps.allFinite() && in.q_IB.coeffs().allFinite() && in.dv_B_mps.allFinite() &&
+         in.dtheta_B_rad.allFinite() && std::fabs(in.q_IB.norm() - 1.0) < 1e-6;
 }
 }  // namespace
 
@@ -168,7 +176,7 @@ Outputs ImuCore::step(std::int64_t t_ns, const TruthInput& truth) {
     const double c = truth.r_I_m.squaredNorm() - R * R;
     const double disc = b * b - c;
     const auto& sn = cfg_.scenario.sensors;
-    const double noise = normal_(rng_);      // drawn every sample: the streams stay aligned
+    const double noise = normal_(rng_);  // drawn every sample: the streams stay aligned
     const double drop = uniform_(rng_);
     if (disc >= 0.0 && -b - std::sqrt(disc) > 0.0) {
       a.range_m = -b - std::sqrt(disc) + sn.altimeter_bias_m + sn.altimeter_noise_m * noise;

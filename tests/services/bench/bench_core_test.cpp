@@ -183,6 +183,32 @@ TEST_P(ClosedLoopScenarioTest, LandsWithinItsLimits) {
 INSTANTIATE_TEST_SUITE_P(DeployScenarios, ClosedLoopScenarioTest,
                          ::testing::Values("nominal", "crossrange-5deg", "retarget"));
 
+// GIVEN nominal-stim300 (STIM300-class IMU, altimeter and velocimeter with their errors, a
+// dispersed handover) WHEN it runs in process THEN it lands within the limits (vertical
+// <= 2.0 m/s, horizontal <= 0.5 m/s, tilt <= 12 deg); the miss is reported, not limited (the
+// horizontal position is not observable with these sensors), and the terminal phase, knowing it,
+// nulls the velocity instead of chasing the estimate: no hover, propellant left.
+TEST(ClosedLoopScenarioTest, Stim300LandsSoftlyWithTheMissReported) {
+  const Scenario sc = load_scenario(std::string(LUNAR_SOURCE_DIR) + "/deploy/scenarios/nominal-stim300.yaml");
+  EXPECT_FALSE(sc.limits.miss_distance_m.has_value());
+  const InprocessResult r = run_inprocess(sc);
+  RunSummary s;
+  s.sim_time_s = r.sim_time_s;
+  s.touchdown = r.touchdown;
+  s.verdict = Verdict::kLanded;
+  judge_run(s, sc);
+  ASSERT_TRUE(r.touchdown.has_value());
+  EXPECT_EQ(r.touchdown->reason, EndReason::kContact);
+  EXPECT_EQ(s.verdict, Verdict::kLanded);
+  ASSERT_EQ(s.limits.size(), 3u);
+  for (const auto& l : s.limits) {
+    EXPECT_TRUE(l.pass) << l.name << " = " << l.value << " > " << l.limit;
+  }
+  EXPECT_GT(r.touchdown->miss_distance_m, 10.0);  // navigation errors, not a perfect landing by accident
+  EXPECT_LT(r.touchdown->miss_distance_m, 5000.0);
+  EXPECT_GT(r.touchdown->propellant_left_kg, 50.0);
+}
+
 // GIVEN the nominal scenario with the abort command on its timeline during braking WHEN it runs
 // THEN the verdict is aborted (not landed), the run does not touch down at speed.
 TEST(ClosedLoopScenarioTest, AbortDuringBrakingIsReportedAsAborted) {

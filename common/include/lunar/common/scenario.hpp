@@ -88,6 +88,10 @@ struct RatesConfig {
 /// Sensor models: the IMU by name (a datasheet parameter set), altimeter and velocimeter errors.
 struct SensorsConfig {
   std::string imu = "ideal";  ///< ideal | stim300 | ln200s
+  /// The gyro turn-on bias left by the in-orbit calibration against the star tracker before the
+  /// handover (1-sigma per axis, [deg/h]): the IMU then emits the compensated rates, whose
+  /// run-to-run bias is this residual instead of the IMU class's own. Absent: uncalibrated.
+  std::optional<double> imu_gyro_calibrated_bias_dph;
   double altimeter_max_range_m = 20e3;
   double altimeter_noise_m = 0.0;              ///< 1-sigma range noise
   double altimeter_bias_m = 0.0;               ///< constant range bias
@@ -127,14 +131,16 @@ struct GuidanceConfig {
   double max_divert_m = 1000.0;            ///< retarget: largest miss at the gate the terminal phase may fly off
   double hold_altitude_m = 30.0;           ///< below this, hover until over the site
   double hold_radius_m = 3.0;              ///< horizontal error that ends the hover
+  double pinpoint_sigma_m = 50.0;          ///< terminal: pinpoint only if the horizontal position is known this well
   double max_tilt_deg = 25.0;              ///< terminal tilt limit (3 deg in the last metres)
   double cut_altitude_m = 0.0;             ///< engine cut at this navigated altitude (0: on contact only)
   double abort_altitude_m = 2000.0;        ///< abort: climb to and hold this altitude
   double imu_timeout_s = 0.1;              ///< no valid IMU sample for this long: safe mode
-  double nav_attitude_sigma_deg =
-      0.0;  ///< navigation: attitude uncertainty, widens the altimeter's slant-range variance
-  double nav_accel_bias_walk =
-      1e-6;  ///< navigation: bias random walk [m/s^2/sqrt(s)] (also absorbs attitude drift x thrust)
+  double nav_gyro_sigma_dpsh = 0.01;     ///< navigation: gyro angle random walk [deg/sqrt(h)]
+  double nav_gyro_bias_sigma_dph = 0.0;  ///< navigation: initial gyro bias uncertainty (turn-on bias) [deg/h]
+  double nav_gyro_bias_walk = 0.0;       ///< navigation: gyro bias random walk [deg/h/sqrt(s)]
+  bool nav_zero_g_calibration = true;    ///< navigation: accelerometer bias from the free-fall readings in orbit
+  double nav_accel_bias_walk = 1e-6;     ///< navigation: accelerometer bias random walk [m/s^2/sqrt(s)]
   double nav_accel_bias_sigma_mps2 =
       0.0;                             ///< navigation: initial accelerometer bias uncertainty (turn-on bias) [m/s^2]
   double nav_accel_sigma_mps2 = 1e-3;  ///< navigation process noise (accelerometer errors) [m/s^2/sqrt(Hz)]

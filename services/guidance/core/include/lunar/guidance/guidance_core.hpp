@@ -158,7 +158,8 @@ class GuidanceCore {
   double last_thrust_N_ = 0.0;
   Vec3 last_u_thrust_I_ = Vec3::UnitX();
   std::int64_t last_step_ns_ = 0;
-  std::int64_t last_imu_ns_ = 0;  ///< newest valid IMU sample
+  std::int64_t last_imu_ns_ = 0;          ///< newest valid IMU sample
+  std::int64_t engine_off_since_ns_ = 0;  ///< the engine has been commanded off since then
   bool contact_ = false;
   bool open_loop_ = false;
   double site_lat_deg_ = 0.0;
@@ -170,6 +171,7 @@ class GuidanceCore {
   std::int64_t now_ns_ = 0;
   std::int64_t last_calibration_ns_ = 0;
   bool burn_done_ = false;       ///< open loop: the burn ended
+  bool pinpoint_ = true;         ///< terminal: fly to the site (the horizontal position is known)
   bool abort_powered_ = false;   ///< the abort came with the engine on
   double abort_target_m_ = 0.0;  ///< altitude the abort climbs to and holds
   descent::TargetingVerdict last_verdict_ = descent::TargetingVerdict::kUnreachable;

@@ -3,18 +3,17 @@
 /// scenario's IMU error model), the altimeter's slant range and the Doppler velocimeter's
 /// surface-relative velocity (with noise, bias and dropouts). Seeded by the scenario. Pure: no DDS.
 
+#include <array>
 #include <cstdint>
 #include <optional>
+#include <random>
+#include <string>
+#include <vector>
 
 #include "lunar/common/geometry.hpp"
 #include "lunar/common/moon.hpp"
 #include "lunar/common/scenario.hpp"
 #include "lunar/imu/error_model.hpp"
-
-#include <array>
-#include <random>
-#include <string>
-#include <vector>
 
 namespace lunar::imu {
 
@@ -36,11 +35,11 @@ struct TruthInput {
 };
 
 struct ImuOutput {
-  std::int64_t t_ns = 0;          ///< end of the interval
+  std::int64_t t_ns = 0;  ///< end of the interval
   std::int64_t interval_ns = 0;
   Vec3 dv_B_mps = Vec3::Zero();
   Vec3 dtheta_B_rad = Vec3::Zero();
-  bool compensated = true;        ///< increments are exact integrals: coning/sculling included
+  bool compensated = true;  ///< increments are exact integrals: coning/sculling included
   std::uint32_t status = 0;
 };
 
@@ -74,6 +73,10 @@ inline constexpr std::uint32_t kStatusDropout = 4;
 inline constexpr std::uint32_t kStatusStuck = 8;
 inline constexpr std::uint32_t kStatusOutOfRange = 16;
 
+/// The error parameters the emulator flies: the IMU class's, with the gyro turn-on bias replaced
+/// by the in-orbit calibration's residual where the scenario states one.
+ImuSpec flight_imu_spec(const SensorsConfig& sensors);
+
 class ImuCore {
  public:
   explicit ImuCore(const Config& cfg);
@@ -90,8 +93,8 @@ class ImuCore {
   MoonModel moon_;
   std::int64_t last_t_ns_ = 0;
   std::int64_t acc_start_ns_ = 0;
-  Vec3 acc_dv_B_ = Vec3::Zero();     ///< accumulated, in the body frame at the IMU interval start
-  Quat acc_q_ = Quat::Identity();    ///< attitude increment since the IMU interval start
+  Vec3 acc_dv_B_ = Vec3::Zero();   ///< accumulated, in the body frame at the IMU interval start
+  Quat acc_q_ = Quat::Identity();  ///< attitude increment since the IMU interval start
   std::uint64_t rejected_ = 0;
   bool fault_active(const std::string& type, std::int64_t t_ns) const;
   VelocimeterOutput velocimeter(std::int64_t t_ns, const TruthInput& truth);
@@ -99,7 +102,7 @@ class ImuCore {
   ImuErrorModel errors_;
   std::vector<bool> bias_jump_done_;
   ImuOutput last_imu_;
-  std::mt19937_64 rng_;                          ///< altimeter and velocimeter noise
+  std::mt19937_64 rng_;  ///< altimeter and velocimeter noise
   std::normal_distribution<double> normal_{0.0, 1.0};
   std::uniform_real_distribution<double> uniform_{0.0, 1.0};
 };
