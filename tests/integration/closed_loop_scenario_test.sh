@@ -11,13 +11,8 @@ NAME=$3
 rm -rf "$WORK" && mkdir -p "$WORK"
 D=$(pick_domain 31)
 SC="$HERE/../../deploy/scenarios/$NAME.yaml"
-set +e
-timeout 1500 "$BIN/lunar-bench" run "$SC" --lockstep --domain "$D" --json "$WORK/run.json" --out "$WORK/out" --quiet \
-  > "$WORK/bench.log" 2>&1
-rc=$?
-set -e
-cat "$WORK/bench.log"
-[ "$rc" = 0 ] || fail "lunar-bench exited $rc (expected 0: landed, every limit passed)"
+bench_lockstep "$SC" "$WORK" "$D" 1500
+[ "$BENCH_RC" = 0 ] || fail "lunar-bench exited $BENCH_RC (expected 0: landed, every limit passed)"
 assert_all_gone $(pids_of "$WORK/run.json")
 [ "$(json "$WORK/run.json" "j['verdict']")" = landed ] || fail "verdict $(json "$WORK/run.json" "j['verdict']")"
 [ "$(json "$WORK/run.json" "all(l['pass'] for l in j['limits']) and len(j['limits']) >= 3")" = True ] || fail "limits"

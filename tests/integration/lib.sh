@@ -23,3 +23,13 @@ orphan_shm() {
     fi
   done
 }
+# bench_lockstep SCENARIO WORK DOMAIN SECONDS: one lockstep run of $BIN/lunar-bench with its JSON
+# in WORK/run.json and its output in WORK/out; prints its log, its exit code in BENCH_RC.
+bench_lockstep() {
+  set +e
+  timeout "$4" "$BIN/lunar-bench" run "$1" --lockstep --domain "$3" --json "$2/run.json" --out "$2/out" --quiet \
+    > "$2/bench.log" 2>&1
+  BENCH_RC=$?
+  set -e
+  cat "$2/bench.log"
+}

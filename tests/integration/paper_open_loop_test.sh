@@ -11,13 +11,8 @@ WORK=$2
 rm -rf "$WORK" && mkdir -p "$WORK"
 D=$(pick_domain 23)
 SC="$HERE/../../deploy/scenarios/paper-open-loop.yaml"
-set +e
-timeout 500 "$BIN/lunar-bench" run "$SC" --lockstep --domain "$D" --json "$WORK/run.json" --out "$WORK/out" --quiet \
-  > "$WORK/bench.log" 2>&1
-rc=$?
-set -e
-cat "$WORK/bench.log"
-[ "$rc" = 0 ] || fail "lunar-bench exited $rc (expected 0: verdict no_touchdown and every limit passed)"
+bench_lockstep "$SC" "$WORK" "$D" 500
+[ "$BENCH_RC" = 0 ] || fail "lunar-bench exited $BENCH_RC (expected 0: verdict no_touchdown and every limit passed)"
 assert_all_gone $(pids_of "$WORK/run.json")
 [ "$(json "$WORK/run.json" "j['verdict']")" = no_touchdown ] || fail "verdict $(json "$WORK/run.json" "j['verdict']")"
 [ "$(json "$WORK/run.json" "[l['name'] for l in j['limits']]")" = "['trajectory_error_pct']" ] || fail "limits missing"

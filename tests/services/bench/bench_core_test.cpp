@@ -155,6 +155,37 @@ TEST(InprocessTest, SameScenarioGivesTheSameEndStateBitForBit) {
 namespace lunar::bench {
 namespace {
 
+/// A scenario flown in process and judged as lunar-bench judges it (the verdict starts as landed
+/// and judge_run corrects it).
+struct JudgedRun {
+  InprocessResult r;
+  RunSummary s;
+};
+
+JudgedRun fly_and_judge(const Scenario& sc) {
+  JudgedRun j{run_inprocess(sc), RunSummary{}};
+  j.s.sim_time_s = j.r.sim_time_s;
+  j.s.touchdown = j.r.touchdown;
+  j.s.verdict = Verdict::kLanded;
+  judge_run(j.s, sc);
+  return j;
+}
+
+Scenario deploy_scenario(const std::string& name) {
+  return load_scenario(std::string(LUNAR_SOURCE_DIR) + "/deploy/scenarios/" + name + ".yaml");
+}
+
+/// Landed on contact with every limit met, and `limits` of them stated.
+void expect_landed_within_limits(const JudgedRun& j, std::size_t limits) {
+  ASSERT_TRUE(j.r.touchdown.has_value());
+  EXPECT_EQ(j.r.touchdown->reason, EndReason::kContact);
+  EXPECT_EQ(j.s.verdict, Verdict::kLanded);
+  ASSERT_EQ(j.s.limits.size(), limits);
+  for (const auto& l : j.s.limits) {
+    EXPECT_TRUE(l.pass) << l.name << " = " << l.value << " > " << l.limit;
+  }
+}
+
 // GIVEN each closed-loop scenario of deploy/scenarios with ideal sensors WHEN it runs in process
 // (the same cores and schedule as the multi-process bench) THEN it lands and meets every limit it
 // states: the numbers (vertical <= 1.0 m/s, horizontal <= 0.2 m/s, tilt <= 3 deg; miss
@@ -162,22 +193,11 @@ namespace {
 class ClosedLoopScenarioTest : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(ClosedLoopScenarioTest, LandsWithinItsLimits) {
-  const Scenario sc = load_scenario(std::string(LUNAR_SOURCE_DIR) + "/deploy/scenarios/" + GetParam() + ".yaml");
+  const Scenario sc = deploy_scenario(GetParam());
   ASSERT_FALSE(sc.limits.miss_distance_m == std::nullopt);
-  RunSummary s;
-  const InprocessResult r = run_inprocess(sc);
-  s.sim_time_s = r.sim_time_s;
-  s.touchdown = r.touchdown;
-  s.verdict = Verdict::kLanded;
-  judge_run(s, sc);
-  ASSERT_TRUE(r.touchdown.has_value());
-  EXPECT_EQ(r.touchdown->reason, EndReason::kContact);
-  EXPECT_EQ(s.verdict, Verdict::kLanded);
-  ASSERT_EQ(s.limits.size(), 4u);
-  for (const auto& l : s.limits) {
-    EXPECT_TRUE(l.pass) << GetParam() << ": " << l.name << " = " << l.value << " > " << l.limit;
-  }
-  EXPECT_EQ(exit_code(s, sc.expect_verdict), kExitOk);
+  const JudgedRun j = fly_and_judge(sc);
+  expect_landed_within_limits(j, 4);
+  EXPECT_EQ(exit_code(j.s, sc.expect_verdict), kExitOk);
 }
 
 INSTANTIATE_TEST_SUITE_P(DeployScenarios, ClosedLoopScenarioTest,
@@ -189,44 +209,30 @@ INSTANTIATE_TEST_SUITE_P(DeployScenarios, ClosedLoopScenarioTest,
 // horizontal position is not observable with these sensors), and the terminal phase, knowing it,
 // nulls the velocity instead of chasing the estimate: no hover, propellant left.
 TEST(ClosedLoopScenarioTest, Stim300LandsSoftlyWithTheMissReported) {
-  const Scenario sc = load_scenario(std::string(LUNAR_SOURCE_DIR) + "/deploy/scenarios/nominal-stim300.yaml");
+  const Scenario sc = deploy_scenario("nominal-stim300");
   EXPECT_FALSE(sc.limits.miss_distance_m.has_value());
-  const InprocessResult r = run_inprocess(sc);
-  RunSummary s;
-  s.sim_time_s = r.sim_time_s;
-  s.touchdown = r.touchdown;
-  s.verdict = Verdict::kLanded;
-  judge_run(s, sc);
-  ASSERT_TRUE(r.touchdown.has_value());
-  EXPECT_EQ(r.touchdown->reason, EndReason::kContact);
-  EXPECT_EQ(s.verdict, Verdict::kLanded);
-  ASSERT_EQ(s.limits.size(), 3u);
-  for (const auto& l : s.limits) {
-    EXPECT_TRUE(l.pass) << l.name << " = " << l.value << " > " << l.limit;
-  }
-  EXPECT_GT(r.touchdown->miss_distance_m, 10.0);  // navigation errors, not a perfect landing by accident
-  EXPECT_LT(r.touchdown->miss_distance_m, 5000.0);
-  EXPECT_GT(r.touchdown->propellant_left_kg, 50.0);
+  const JudgedRun j = fly_and_judge(sc);
+  expect_landed_within_limits(j, 3);
+  ASSERT_TRUE(j.r.touchdown.has_value());
+  EXPECT_GT(j.r.touchdown->miss_distance_m, 10.0);  // navigation errors, not a perfect landing by accident
+  EXPECT_LT(j.r.touchdown->miss_distance_m, 5000.0);
+  EXPECT_GT(j.r.touchdown->propellant_left_kg, 50.0);
+  EXPECT_EQ(exit_code(j.s, sc.expect_verdict), kExitOk);
 }
 
 // GIVEN the nominal scenario with the abort command on its timeline during braking WHEN it runs
 // THEN the verdict is aborted (not landed), the run does not touch down at speed.
 TEST(ClosedLoopScenarioTest, AbortDuringBrakingIsReportedAsAborted) {
-  Scenario sc = load_scenario(std::string(LUNAR_SOURCE_DIR) + "/deploy/scenarios/nominal.yaml");
+  Scenario sc = deploy_scenario("nominal");
   CommandConfig abort;
   abort.t_s = 700.0;
   abort.command = "abort";
   sc.commands.push_back(abort);
   sc.duration_ns = s_to_ns(900.0);
-  const InprocessResult r = run_inprocess(sc);
-  RunSummary s;
-  s.sim_time_s = r.sim_time_s;
-  s.touchdown = r.touchdown;
-  s.verdict = Verdict::kLanded;  // placeholder, judged below (as lunar-bench does)
-  judge_run(s, sc);
-  EXPECT_EQ(s.verdict, Verdict::kAborted);
+  const JudgedRun j = fly_and_judge(sc);
+  EXPECT_EQ(j.s.verdict, Verdict::kAborted);
   // It climbs to and holds the safe altitude instead of landing: still high at the end.
-  EXPECT_GT(r.final_truth.altitude_m, 1000.0);
+  EXPECT_GT(j.r.final_truth.altitude_m, 1000.0);
 }
 
 }  // namespace
