@@ -189,7 +189,7 @@ void expect_landed_within_limits(const JudgedRun& j, std::size_t limits) {
 // GIVEN each closed-loop scenario of deploy/scenarios with ideal sensors WHEN it runs in process
 // (the same cores and schedule as the multi-process bench) THEN it lands and meets every limit it
 // states: the numbers (vertical <= 1.0 m/s, horizontal <= 0.2 m/s, tilt <= 3 deg; miss
-// <= 10 m nominal, <= 50 m cross range and retarget).
+// <= 10 m nominal and from the 100 x 15 km descent orbit, <= 50 m cross range and retarget).
 class ClosedLoopScenarioTest : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(ClosedLoopScenarioTest, LandsWithinItsLimits) {
@@ -201,7 +201,7 @@ TEST_P(ClosedLoopScenarioTest, LandsWithinItsLimits) {
 }
 
 INSTANTIATE_TEST_SUITE_P(DeployScenarios, ClosedLoopScenarioTest,
-                         ::testing::Values("nominal", "crossrange-5deg", "retarget"));
+                         ::testing::Values("nominal", "crossrange-5deg", "retarget", "descent-orbit-100x15"));
 
 // GIVEN nominal-stim300 (STIM300-class IMU, altimeter and velocimeter with their errors, a
 // dispersed handover) WHEN it runs in process THEN it lands within the limits (vertical
