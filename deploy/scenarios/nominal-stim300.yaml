@@ -41,8 +41,9 @@ sensors:
   imu: stim300
   # Before the handover the spacecraft calibrates its gyros against the star tracker in orbit (the
   # bench has no star tracker: it flies the result): the compensated rates keep a turn-on bias of
-  # the datasheet's bias instability, 0.3 deg/h, instead of the unit's 10 deg/h. Uncalibrated, the
-  # attitude drifts 2 deg before the altimeter is in range and the altitude is 5 km off there.
+  # the datasheet's bias instability, 0.3 deg/h, instead of the unit's 10 deg/h. Uncalibrated
+  # (seed 1), the filter's attitude uncertainty is 1.9 deg when the altimeter comes in range, the
+  # altitude 5.4 km off.
   imu_gyro_calibrated_bias_dph: 0.3
   altimeter_max_range_m: 20000
   altimeter_noise_m: 0.5

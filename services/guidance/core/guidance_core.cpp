@@ -536,9 +536,9 @@ Command GuidanceCore::steer(std::int64_t t_ns, const Frame& f) noexcept {
       // unobservable (no terrain-relative sensor) its uncertainty is kilometres, a divert toward
       // the site would chase the estimate's corrections, and the terminal phase nulls the
       // horizontal velocity instead.
-      const Mat6 P = nav_.P();
-      const Eigen::Matrix3d Ph = (Eigen::Matrix3d::Identity() - f.up * f.up.transpose()) * P.topLeftCorner<3, 3>();
-      pinpoint_ = std::sqrt(std::max(Ph.trace(), 0.0)) <= g.pinpoint_sigma_m;
+      const Eigen::Matrix3d P_r = nav_.P().topLeftCorner<3, 3>();
+      const double var_h = P_r.trace() - f.up.dot(P_r * f.up);  // the horizontal part
+      pinpoint_ = std::sqrt(std::max(var_h, 0.0)) <= g.pinpoint_sigma_m;
       if (pinpoint_) {
         limit_divert(f, t_ns);
       }

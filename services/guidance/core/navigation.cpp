@@ -2,8 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 
 namespace lunar::guidance {
 namespace {
@@ -174,7 +172,7 @@ bool Navigator::altimeter_model(const Vec3& r_I, const Quat& q_IB, const Vec3& b
   // rho = -b - sqrt(b^2 - c), b = r.d, c = |r|^2 - R^2. Position: only the radial part of the
   // gradient. The horizontal part (rho tan(incidence) / |r| per metre, 6 mm per metre at 10 km
   // and 45 deg) is real but tiny and linear only over metres, while the horizontal uncertainty is
-  // kilometres: the filter would move the position by kilometres to explain a decimetre.
+  // kilometres.
   // Attitude: the beam turns with the body, d_true = d + dtheta x d, so
   // drho = (d x drho/dd) . dtheta with drho/dd = -(1 + b / sqrt) r.
   const Vec3 up = r_I.normalized();
@@ -218,9 +216,9 @@ void Navigator::update_altimeter(double range_m, const Vec3& beam_B) noexcept {
     K = PHt / S;
     // Schmidt (consider) update for the horizontal position: the altimeter says nothing about
     // it, but the covariance does once the local vertical has turned under kilometres of
-    // horizontal uncertainty (0.4 m per km after 200 m of flight), and a decimetre of range would
-    // move the estimate by kilometres. Its gain is zeroed; the Joseph form below keeps the
-    // covariance right for that gain.
+    // horizontal uncertainty (by 1.1e-4 rad after 200 m of flight), and in the acquisition test
+    // 5.5 m of innovation moved the estimate by 12 km. Its gain is zeroed; the Joseph form below
+    // keeps the covariance right for that gain.
     K.segment<3>(kR) = up0 * up0.dot(K.segment<3>(kR));
     const Vec15 dx_next = K * (range_m - predicted + H.dot(dx));
     const double step = (dx_next - dx).segment<3>(kR).norm();

@@ -9,19 +9,24 @@
 #include "lunar/common/time.hpp"
 
 namespace lunar::imu {
+namespace {
 
-void Config::validate() const {
-  if (scenario.rates.imu_period_ns % scenario.rates.bus_step_ns != 0) {
-    throw ConfigError(scenario.file + ": rates.imu_hz: period must be a multiple of the bus step");
-  }
-}
-
+/// The error parameters the emulator flies: the IMU class's, with the gyro turn-on bias replaced
+/// by the in-orbit calibration's residual where the scenario states one.
 ImuSpec flight_imu_spec(const SensorsConfig& sensors) {
   ImuSpec spec = imu_spec(sensors.imu);
   if (sensors.imu_gyro_calibrated_bias_dph) {
     spec.gyro.turn_on_bias = *sensors.imu_gyro_calibrated_bias_dph * kDegToRad / 3600.0;
   }
   return spec;
+}
+
+}  // namespace
+
+void Config::validate() const {
+  if (scenario.rates.imu_period_ns % scenario.rates.bus_step_ns != 0) {
+    throw ConfigError(scenario.file + ": rates.imu_hz: period must be a multiple of the bus step");
+  }
 }
 
 ImuCore::ImuCore(const Config& cfg)

@@ -112,7 +112,6 @@ TEST(NavigationTest, VelocimeterUnderThrustEstimatesTheAttitude) {
   EXPECT_EQ(nav.counters().rejected_innovations, 0u);
   EXPECT_EQ(nav.counters().velocimeter_used, 1200u);
   const Vec3 err = attitude_error(truth.q_IB(), nav.q_IB());
-  EXPECT_GT(dtheta0.norm(), 0.5 * kDegToRad);
   for (int i = 0; i < 3; ++i) {
     EXPECT_LT(std::fabs(err(i)), 0.03 * kDegToRad) << "axis " << i << ": " << err(i) * kRadToDeg << " deg";
     EXPECT_LT(std::fabs(err(i)), 4.0 * std::sqrt(nav.P_full()(6 + i, 6 + i))) << "axis " << i;

@@ -94,7 +94,6 @@ class Navigator {
   /// The whole error-state covariance.
   const Mat15& P_full() const { return P_; }
   const Vec3& accel_bias_B() const { return b_; }
-  const Vec3& gyro_bias_B() const { return bg_; }
   std::int64_t t_ns() const { return t_ns_; }
   const NavCounters& counters() const { return counters_; }
 

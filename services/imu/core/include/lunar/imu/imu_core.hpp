@@ -73,10 +73,6 @@ inline constexpr std::uint32_t kStatusDropout = 4;
 inline constexpr std::uint32_t kStatusStuck = 8;
 inline constexpr std::uint32_t kStatusOutOfRange = 16;
 
-/// The error parameters the emulator flies: the IMU class's, with the gyro turn-on bias replaced
-/// by the in-orbit calibration's residual where the scenario states one.
-ImuSpec flight_imu_spec(const SensorsConfig& sensors);
-
 class ImuCore {
  public:
   explicit ImuCore(const Config& cfg);
