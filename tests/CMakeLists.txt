@@ -36,6 +36,8 @@ lunar_add_test(NAME guidance_core_test LABEL unit SOURCES services/guidance/guid
   LIBS lunar_guidance_core lunar_imu_core lunar_plant_core)
 lunar_add_test(NAME navigation_test LABEL unit SOURCES services/guidance/navigation_test.cpp
   LIBS lunar_guidance_core)
+lunar_add_test(NAME predictor_test LABEL unit SOURCES services/guidance/predictor_test.cpp
+  LIBS lunar_guidance_core)
 lunar_add_test(NAME guidance_no_alloc_test LABEL unit SOURCES services/guidance/guidance_no_alloc_test.cpp
   LIBS lunar_bench_core)
 lunar_add_test(NAME monitor_core_test LABEL unit SOURCES services/monitor/monitor_core_test.cpp LIBS lunar_monitor_core)
@@ -67,7 +69,7 @@ add_test(NAME integration.paper_open_loop
 set_tests_properties(integration.paper_open_loop PROPERTIES LABELS integration RESOURCE_LOCK dds_shm TIMEOUT 600 ENVIRONMENT "${LUNAR_TEST_ENV}")
 # The closed-loop scenarios of the issue on the multi-process bench (the in-process runs are in
 # bench_core_test): landed within their limits, touchdown identical to the in-process run.
-foreach(scenario nominal nominal-stim300 crossrange-5deg retarget)
+foreach(scenario nominal nominal-stim300 crossrange-5deg retarget descent-orbit-perilune)
   add_test(NAME integration.closed_loop.${scenario}
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/closed_loop_scenario_test.sh $<TARGET_FILE_DIR:lunar-bench>
             ${CMAKE_CURRENT_BINARY_DIR}/integration-closed-loop-${scenario} ${scenario})

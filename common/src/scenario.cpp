@@ -358,6 +358,9 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& file) {
     g.gate_speed_mps = s.number("gate_speed_mps", g.gate_speed_mps, 1.0, 500.0);
     g.throttle_margin = s.number("throttle_margin", g.throttle_margin, 0.0, 1.0, true);
     g.max_crossrange_tilt_deg = s.number("max_crossrange_tilt_deg", g.max_crossrange_tilt_deg, 0.0, 60.0);
+    g.pitched_braking = s.boolean("pitched_braking", g.pitched_braking);
+    g.pitched_altitude_bandwidth_radps =
+        s.number("pitched_altitude_bandwidth_radps", g.pitched_altitude_bandwidth_radps, 0.0, 1.0, true);
     g.corrector_freeze_s = s.number("corrector_freeze_s", g.corrector_freeze_s, 0.0, 600.0);
     g.terminal_decel_mps2 = s.number("terminal_decel_mps2", g.terminal_decel_mps2, 0.0, 50.0, true);
     g.terminal_max_descent_mps = s.number("terminal_max_descent_mps", g.terminal_max_descent_mps, 0.0, 200.0, true);

@@ -3,7 +3,8 @@
 # so the gravity turn starts near apolune, as the issue's "from 100 km (the apolune of a 100 x 15
 # km orbit) about 2.7 m/s^2 suffices" says. Ideal sensors, Moon rotation on. A site that can only
 # be reached from near the 15 km perilune needs more thrust/mass than the engine has for a pure
-# gravity turn (about 6.5 m/s^2): targeting reports it unreachable (no pitched braking phase yet).
+# gravity turn (6.4 m/s^2 from 15 km at 1692 m/s): descent-orbit-perilune.yaml flies one with a
+# pitched braking phase first.
 name: descent-orbit-100x15
 seed: 1
 duration_s: 1500

@@ -2,7 +2,8 @@
 // nominal scenario, in the bench's in-process run (their time is not counted), with the
 // analytical predictor (advanced tau solution, calibrated against the numerical one every
 // predictor_calibration_s) and with the numerical predictor (Odeint every evaluation). Medians
-// and percentiles over the cycles of each phase, both predictors measured side by side in one run.
+// and percentiles over the cycles of each phase (braking also split into its pitched leg and its
+// gravity turn), both predictors measured side by side in one run.
 // usage: bench_guidance SCENARIO.yaml [braking_seconds=200]
 #include <algorithm>
 #include <chrono>
@@ -11,6 +12,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "lunar/bench/inprocess.hpp"
@@ -38,6 +40,10 @@ struct TimingHook : bench::GuidanceHook {
   void after_step(const guidance::Outputs& out) override {
     const double ns = std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count();
     by_phase[guidance::phase_name(out.status.phase)].push_back(ns);
+    if (out.status.phase == guidance::Phase::kBraking) {  // and split: pitched leg, gravity turn
+      const bool pitched = std::string_view(out.status.message).starts_with("braking: pitched");
+      by_phase[pitched ? "braking_pitched" : "braking_gravity_turn"].push_back(ns);
+    }
   }
 };
 
@@ -68,10 +74,13 @@ int main(int argc, char** argv) {
   j["sim_seconds"] = seconds;
   j["analytical"] = run(sc, "analytical", seconds);
   j["numerical"] = run(sc, "numerical", seconds);
-  const auto& a = j["analytical"]["braking"];
-  const auto& n = j["numerical"]["braking"];
-  if (!a.is_null() && !n.is_null()) {
-    j["braking_step_ratio_numerical_over_analytical"] = n["median_ns"].get<double>() / a["median_ns"].get<double>();
+  for (const char* phase : {"braking", "braking_pitched", "braking_gravity_turn"}) {
+    const auto& a = j["analytical"][phase];
+    const auto& n = j["numerical"][phase];
+    if (!a.is_null() && !n.is_null()) {
+      j[std::string(phase) + "_step_ratio_numerical_over_analytical"] =
+          n["median_ns"].get<double>() / a["median_ns"].get<double>();
+    }
   }
   std::cout << j.dump(2) << "\n";
   return 0;

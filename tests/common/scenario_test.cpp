@@ -71,22 +71,31 @@ namespace lunar {
 namespace {
 
 TEST(ScenarioTest, SensorModelsAndTheirErrorsAreRangeChecked) {
-  const Scenario sc = parse_scenario("sensors: {imu: stim300, altimeter_noise_m: 1.5, velocimeter_dropout_probability: 0.2}", "s.yaml");
+  const Scenario sc =
+      parse_scenario("sensors: {imu: stim300, altimeter_noise_m: 1.5, velocimeter_dropout_probability: 0.2}", "s.yaml");
   EXPECT_EQ(sc.sensors.imu, "stim300");
   EXPECT_DOUBLE_EQ(sc.sensors.altimeter_noise_m, 1.5);
-  EXPECT_EQ(error_of("sensors: {imu: mpu6050}"), "test.yaml: sensors.imu = mpu6050: must be one of ideal, ln200s, stim300");
-  EXPECT_EQ(error_of("sensors: {altimeter_noise_m: -1}"), "test.yaml: sensors.altimeter_noise_m = -1: must be in [0, 10000]");
+  EXPECT_EQ(error_of("sensors: {imu: mpu6050}"),
+            "test.yaml: sensors.imu = mpu6050: must be one of ideal, ln200s, stim300");
+  EXPECT_EQ(error_of("sensors: {altimeter_noise_m: -1}"),
+            "test.yaml: sensors.altimeter_noise_m = -1: must be in [0, 10000]");
   EXPECT_EQ(error_of("sensors: {altimeter_dropout_probability: 1.5}"),
             "test.yaml: sensors.altimeter_dropout_probability = 1.5: must be in [0, 1]");
   EXPECT_FALSE(sc.sensors.imu_gyro_calibrated_bias_dph.has_value());
-  EXPECT_DOUBLE_EQ(*parse_scenario("sensors: {imu_gyro_calibrated_bias_dph: 0.3}", "s.yaml").sensors.imu_gyro_calibrated_bias_dph,
-                   0.3);
+  EXPECT_DOUBLE_EQ(
+      *parse_scenario("sensors: {imu_gyro_calibrated_bias_dph: 0.3}", "s.yaml").sensors.imu_gyro_calibrated_bias_dph,
+      0.3);
   EXPECT_EQ(error_of("sensors: {imu_gyro_calibrated_bias_dph: -0.1}"),
             "test.yaml: sensors.imu_gyro_calibrated_bias_dph = -0.1: must be in [0, 3600]");
   EXPECT_EQ(error_of("guidance: {nav_gyro_bias_sigma_dph: 4000}"),
             "test.yaml: guidance.nav_gyro_bias_sigma_dph = 4000: must be in [0, 3600]");
   EXPECT_EQ(error_of("guidance: {nav_zero_g_calibration: sometimes}").find("guidance.nav_zero_g_calibration"), 11u);
-  EXPECT_EQ(error_of("guidance: {pinpoint_sigma_m: 0}"), "test.yaml: guidance.pinpoint_sigma_m = 0: must be in (0, 1000000]");
+  EXPECT_EQ(error_of("guidance: {pinpoint_sigma_m: 0}"),
+            "test.yaml: guidance.pinpoint_sigma_m = 0: must be in (0, 1000000]");
+  EXPECT_EQ(error_of("guidance: {pitched_braking: maybe}"),
+            "test.yaml: guidance.pitched_braking = maybe: must be true or false");
+  EXPECT_EQ(error_of("guidance: {pitched_altitude_bandwidth_radps: 0}"),
+            "test.yaml: guidance.pitched_altitude_bandwidth_radps = 0: must be in (0, 1]");
 }
 
 }  // namespace

@@ -1,6 +1,5 @@
-#include <boost/numeric/odeint.hpp>
-
 #include <array>
+#include <boost/numeric/odeint.hpp>
 #include <cmath>
 
 #include "lunar/descent/descent.hpp"
@@ -29,12 +28,14 @@ struct Rhs {
   }
 };
 
-Point to_point(const State& s, double t) { return Point{s[kA], t, s[kU], s[kY], s[kX], s[kC]}; }
+Point to_point(const State& s, double t) {
+  return Point{s[kA], t, s[kU], s[kY], s[kX], s[kC]};
+}
 
 }  // namespace
 
 std::size_t numerical(const Params& p, std::span<const double> alphas, std::span<Point> out, Point* end, double rtol,
-                      double u_stop_mps) noexcept {
+                      double u_stop_mps, double y_stop_m) noexcept {
   namespace ode = boost::numeric::odeint;
   const Rhs rhs{p, p.mu()};
   auto stepper = ode::make_dense_output(1e-12 * rtol, rtol, ode::runge_kutta_dopri5<State>());
@@ -62,31 +63,39 @@ std::size_t numerical(const Params& p, std::span<const double> alphas, std::span
   // Odeint reports a step-size collapse by exception: caught here, so the function never throws
   // (the end state is then NaN and the caller sees it).
   try {
-  for (int steps = 0; steps < 10'000'000; ++steps) {
-    const auto [t0, t1] = stepper.do_step(rhs);
-    const State& s = stepper.current_state();
-    alpha_max = std::max(alpha_max, s[kA]);
-    // Samples where alpha falls through each requested value (after any initial rise).
-    while (next < alphas.size() && s[kA] <= alphas[next] && prev_alpha > alphas[next] && written < out.size()) {
-      const double tc = crossing(t0, t1, kA, alphas[next]);
-      stepper.calc_state(tc, tmp);
-      tmp[kA] = alphas[next];
-      out[written++] = to_point(tmp, tc);
-      ++next;
-    }
-    while (next < alphas.size() && alphas[next] > alpha_max) {
-      ++next;  // above the highest alpha reached after the start: never crossed downward
-    }
-    prev_alpha = s[kA];
-    if (s[kU] <= u_stop_mps || !std::isfinite(s[kU])) {
-      if (end != nullptr) {
-        const double tc = crossing(t0, t1, kU, u_stop_mps);
+    for (int steps = 0; steps < 10'000'000; ++steps) {
+      const auto [t0, t1] = stepper.do_step(rhs);
+      const State& s = stepper.current_state();
+      alpha_max = std::max(alpha_max, s[kA]);
+      // Samples where alpha falls through each requested value (after any initial rise).
+      while (next < alphas.size() && s[kA] <= alphas[next] && prev_alpha > alphas[next] && written < out.size()) {
+        const double tc = crossing(t0, t1, kA, alphas[next]);
         stepper.calc_state(tc, tmp);
-        *end = to_point(tmp, tc);
+        tmp[kA] = alphas[next];
+        out[written++] = to_point(tmp, tc);
+        ++next;
       }
-      break;
+      while (next < alphas.size() && alphas[next] > alpha_max) {
+        ++next;  // above the highest alpha reached after the start: never crossed downward
+      }
+      prev_alpha = s[kA];
+      if (s[kU] <= u_stop_mps || !std::isfinite(s[kU])) {
+        if (end != nullptr) {
+          const double tc = crossing(t0, t1, kU, u_stop_mps);
+          stepper.calc_state(tc, tmp);
+          *end = to_point(tmp, tc);
+        }
+        break;
+      }
+      if (s[kY] <= y_stop_m) {
+        if (end != nullptr) {
+          const double tc = crossing(t0, t1, kY, y_stop_m);
+          stepper.calc_state(tc, tmp);
+          *end = to_point(tmp, tc);
+        }
+        break;
+      }
     }
-  }
   } catch (...) {
     if (end != nullptr) {
       *end = Point{std::nan(""), std::nan(""), std::nan(""), std::nan(""), std::nan(""), std::nan("")};

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <random>
 
 #include "lunar/common/constants.hpp"
@@ -153,6 +154,13 @@ void GuidanceCore::reset(std::int64_t t0_ns) {
   a_lat_ = 0.0;
   t_go_s_ = 0.0;
   corrector_frozen_ = false;
+  pitched_ = false;
+  pitched_throttle_ = 0.0;
+  pitched_h_ref_m_ = 0.0;
+  pitched_v_star_mps_ = 0.0;
+  pitched_N_turn_mps2_ = 0.0;
+  gravity_turn_unreachable_ = false;
+  next_reachability_check_ns_ = 0;
   pending_count_ = 0;
   burn_done_ = false;
   pinpoint_ = true;
@@ -194,6 +202,13 @@ bool GuidanceCore::retarget_reachable(const Frame& f, double lat_deg, double lon
   }
   const Vec3 site = moon_.surface_unit_I(lat_deg, lon_deg, t_ns + s_to_ns(t_go_s_));
   const double range = moon_.radius_m() * std::atan2(f.up.cross(site).norm(), f.up.dot(site));
+  if (pitched_) {
+    // Within reach if the pitched leg's throttle can close the range to the new site.
+    const PitchedPlan plan = pitched_plan(f, pitched_throttle_);
+    int saturated = 0;
+    pitched_throttle_for(f, plan, range, &saturated);
+    return plan.ok && saturated == 0;
+  }
   const double N_hi = cfg_.scenario.guidance.throttle_margin * f.a_max;
   const double N_lo = std::max(f.a_min, 1.05 * f.gravity);
   PredictorState s = predictor_state(f);
@@ -302,7 +317,31 @@ Command GuidanceCore::ignition_wait(const Frame& f) noexcept {
   in.mu_m3ps2 = moon_.config().mu_m3ps2;
   descent::TargetingConfig tc = targeting_cfg_;
   tc.range_tolerance = std::max(1e-6, f.speed * dt / std::max(f.range, 1.0));  // one cycle of flight
-  const descent::TargetingResult r = descent::target(in, tc);
+  // Where no gravity turn reaches the gate (too low for the speed), a pitched braking phase
+  // first: the same verdicts on the range of the pitched leg and the gravity turn after it. While
+  // the gravity turn is unreachable its targeting only selects the mode (it changes with the
+  // altitude over minutes): it is re-run once a second.
+  descent::TargetingResult r;  // unreachable
+  if (!gravity_turn_unreachable_ || now_ns_ >= next_reachability_check_ns_) {
+    r = descent::target(in, tc);
+    gravity_turn_unreachable_ = r.verdict == descent::TargetingVerdict::kUnreachable;
+    next_reachability_check_ns_ = now_ns_ + 1'000'000'000;
+  }
+  PitchedPlan plan;
+  const bool pitched = r.verdict == descent::TargetingVerdict::kUnreachable && cfg_.scenario.guidance.pitched_braking;
+  if (pitched) {
+    const auto& veh = cfg_.scenario.vehicle;
+    plan = pitched_plan(f, cfg_.scenario.guidance.throttle_margin * veh.throttle_max);
+    const double tol = f.speed * dt;
+    if (plan.ok) {
+      r.verdict = plan.path_m < f.range - tol   ? descent::TargetingVerdict::kWait
+                  : plan.path_m > f.range + tol ? descent::TargetingVerdict::kNextOrbit
+                                                : descent::TargetingVerdict::kIgnite;
+      r.wait_range_m = f.range - plan.path_m;
+      r.gate_altitude_m = plan.turn.altitude_m;
+      r.time_to_gate_s = plan.t_go_s;
+    }
+  }
   status_.predicted_gate_altitude_m = r.gate_altitude_m;
   status_.time_to_go_s = r.time_to_gate_s;
   t_go_s_ = r.time_to_gate_s;
@@ -311,12 +350,19 @@ Command GuidanceCore::ignition_wait(const Frame& f) noexcept {
       last_verdict_ == descent::TargetingVerdict::kWait && r.verdict == descent::TargetingVerdict::kNextOrbit;
   const bool at_point = r.verdict == descent::TargetingVerdict::kIgnite || passed;
   if (at_point && status_.descent_authorised) {
-    ignite(f, r.N_mps2);
-    status_.message = "ignition";
+    if (pitched) {
+      ignite_pitched(f, plan);
+      status_.message = "ignition: pitched braking";
+    } else {
+      ignite(f, r.N_mps2);
+      status_.message = "ignition";
+    }
   } else if (at_point) {
     status_.message = "ignition point reached without descent authorisation: next orbit";
   } else if (r.verdict == descent::TargetingVerdict::kWait) {
-    status_.message = status_.descent_authorised ? "go for descent: too far, wait" : "armed: too far, wait";
+    status_.message = status_.descent_authorised ? (pitched ? "go for descent (pitched braking): too far, wait"
+                                                            : "go for descent: too far, wait")
+                                                 : "armed: too far, wait";
   } else if (r.verdict == descent::TargetingVerdict::kNextOrbit) {
     status_.message = "too close: next orbit";
   } else {
@@ -326,8 +372,159 @@ Command GuidanceCore::ignition_wait(const Frame& f) noexcept {
   return coast(f);
 }
 
+GuidanceCore::PitchedPlan GuidanceCore::pitched_plan(const Frame& f, double throttle) noexcept {
+  // The handover speed depends on the gravity turn's thrust/mass, which depends on the mass left
+  // at the handover, which depends on the handover speed: a fixed point, a few iterations from
+  // the last cycle's solution.
+  const auto& veh = cfg_.scenario.vehicle;
+  const auto& g = cfg_.scenario.guidance;
+  const double c = veh.isp_s * kG0_mps2;
+  const double thrust_N = throttle * veh.max_thrust_N;
+  const double v0 = f.speed_I * std::sin(f.alpha_I);  // the horizontal inertial speed
+  PitchedPlan plan;
+  double v_star = pitched_v_star_mps_ > 0.0 ? std::min(pitched_v_star_mps_, v0) : 0.3 * v0;
+  for (int i = 0; i < 4; ++i) {
+    const PitchedLeg leg = predictor_.pitched_leg(f.altitude, v0, v_star, thrust_N, mass_kg_, c);
+    if (!leg.ok || leg.mass_kg < veh.dry_mass_kg) {
+      return plan;
+    }
+    plan.N_turn_mps2 = g.throttle_margin * veh.throttle_max * veh.max_thrust_N / leg.mass_kg;
+    const double v = predictor_.handover_speed(f.altitude, plan.N_turn_mps2, g.gate_altitude_m, v0, v_star);
+    if (!std::isfinite(v)) {
+      return plan;
+    }
+    const bool converged = std::fabs(v - v_star) < 0.05;
+    v_star = v;
+    if (converged) {
+      break;
+    }
+  }
+  pitched_v_star_mps_ = v_star;
+  pitched_N_turn_mps2_ = plan.N_turn_mps2;
+  plan.v_handover_mps = v_star;
+  plan.leg = predictor_.pitched_leg(f.altitude, v0, v_star, thrust_N, mass_kg_, c);
+  PredictorState s;
+  s.altitude_m = f.altitude;
+  s.speed_mps = v_star;
+  s.alpha_rad = 0.5 * std::numbers::pi;
+  plan.turn = predictor_.predict(s, plan.N_turn_mps2);
+  plan.ok = plan.leg.ok && plan.leg.mass_kg >= veh.dry_mass_kg && plan.turn.ok;
+  plan.path_m = plan.leg.path_m + plan.turn.path_m;
+  plan.t_go_s = plan.leg.t_s + plan.turn.t_go_s;
+  return plan;
+}
+
+double GuidanceCore::pitched_throttle_for(const Frame& f, const PitchedPlan& plan, double range_m,
+                                          int* saturated) const noexcept {
+  // The throttle of the pitched leg whose path, with the gravity turn after it, covers the range
+  // toward the site (the path falls as the throttle grows). Bisection to 1e-4 of full thrust.
+  const auto& veh = cfg_.scenario.vehicle;
+  const double c = veh.isp_s * kG0_mps2;
+  const double v0 = f.speed_I * std::sin(f.alpha_I);
+  const double cos_psi = std::max(std::cos(f.psi_I), 0.1);
+  const auto excess = [&](double k) {
+    const PitchedLeg leg =
+        predictor_.pitched_leg(f.altitude, v0, plan.v_handover_mps, k * veh.max_thrust_N, mass_kg_, c);
+    return leg.ok ? (leg.path_m + plan.turn.path_m) * cos_psi - range_m : 1e12;
+  };
+  double lo = std::max(veh.throttle_min, 0.5 * veh.throttle_max);
+  double hi = veh.throttle_max;
+  *saturated = 0;
+  if (excess(lo) <= 0.0) {
+    *saturated = -1;  // too far even at the lowest throttle
+    return lo;
+  }
+  if (excess(hi) >= 0.0) {
+    *saturated = +1;  // too close even at full thrust
+    return hi;
+  }
+  while (hi - lo > 1e-4) {
+    const double mid = 0.5 * (lo + hi);
+    (excess(mid) > 0.0 ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+void GuidanceCore::ignite_pitched(const Frame& f, const PitchedPlan& plan) noexcept {
+  flight_phase_ = Phase::kBraking;
+  pitched_ = true;
+  pitched_throttle_ = cfg_.scenario.guidance.throttle_margin * cfg_.scenario.vehicle.throttle_max;
+  pitched_h_ref_m_ = f.altitude;
+  PredictorState s;
+  s.altitude_m = f.altitude;
+  s.speed_mps = plan.v_handover_mps;
+  s.alpha_rad = 0.5 * std::numbers::pi;
+  predictor_.calibrate(s, plan.N_turn_mps2, true);
+  last_calibration_ns_ = now_ns_;
+}
+
+Command GuidanceCore::pitched_braking(std::int64_t t_ns, const Frame& f) noexcept {
+  const auto& g = cfg_.scenario.guidance;
+  const auto& veh = cfg_.scenario.vehicle;
+  if (g.predictor_calibration_s > 0.0 && ns_to_s(t_ns - last_calibration_ns_) >= g.predictor_calibration_s) {
+    // The analytical predictor re-fitted where the plan hands over (the last cycle's plan).
+    PredictorState s;
+    s.altitude_m = f.altitude;
+    s.speed_mps = pitched_v_star_mps_;
+    s.alpha_rad = 0.5 * std::numbers::pi;
+    predictor_.calibrate(s, pitched_N_turn_mps2_, false);
+    last_calibration_ns_ = t_ns;
+  }
+  const PitchedPlan plan = pitched_plan(f, pitched_throttle_);
+  const double v_h = f.speed_I * std::sin(f.alpha_I);
+  if (!plan.ok || plan.v_handover_mps >= v_h) {
+    // A gravity turn at the design thrust/mass now reaches the gate: hand over to it. Or no plan
+    // holds any more (the engine cannot hold the altitude, or the propellant would not last):
+    // the gravity turn with its altitude priority is then the best left.
+    pitched_ = false;
+    N_cmd_ = plan.ok ? std::min(plan.N_turn_mps2, f.a_max) : f.a_max;
+    predictor_.calibrate(predictor_state(f), N_cmd_, true);
+    last_calibration_ns_ = t_ns;
+    return braking(t_ns, f);
+  }
+  status_.message = "braking: pitched, holding the altitude";
+  int saturated = 0;
+  pitched_throttle_ = pitched_throttle_for(f, plan, f.range, &saturated);
+  t_go_s_ = plan.t_go_s;
+  status_.predicted_gate_altitude_m = plan.turn.altitude_m;
+  if (saturated != 0) {
+    status_.message = saturated > 0 ? "braking: pitched, full thrust (site short)" : "braking: pitched, site long";
+  }
+  status_.time_to_go_s = t_go_s_;
+  // Thrust: the vertical part holds the altitude (gravity less the centrifugal term, plus a
+  // second-order loop on the altitude), the lateral part turns the heading onto the site as in the
+  // gravity turn, the rest brakes against the horizontal velocity.
+  const double N = pitched_throttle_ * veh.max_thrust_N / mass_kg_;
+  const double r = nav_.r_I_m().norm();
+  const double w = g.pitched_altitude_bandwidth_radps;
+  const double v_up = nav_.v_I_mps().dot(f.up);
+  double a_up = f.gravity - v_h * v_h / r + w * w * (pitched_h_ref_m_ - f.altitude) - 2.0 * 0.9 * w * v_up;
+  a_up = std::clamp(a_up, -kPitchedMaxUpFraction * N, kPitchedMaxUpFraction * N);
+  double a_lat = 0.0;
+  if (t_go_s_ > 1.0) {
+    a_lat = -4.0 * v_h * std::sin(f.psi_I) / t_go_s_;
+  }
+  const double a_lat_max =
+      std::min(N * std::tan(g.max_crossrange_tilt_deg * kDegToRad), std::sqrt(std::max(N * N - a_up * a_up, 0.0)));
+  a_lat = std::clamp(a_lat, -a_lat_max, a_lat_max);
+  a_lat_ = a_lat;
+  status_.lateral_accel_mps2 = a_lat;
+  const double a_back = std::sqrt(std::max(N * N - a_up * a_up - a_lat * a_lat, 0.0));
+  Vec3 back = -(nav_.v_I_mps() - v_up * f.up);
+  back = back.norm() > 1e-9 ? Vec3(back.normalized()) : Vec3(-f.toward);
+  const Vec3 a_cmd = a_up * f.up + a_lat * f.normal + a_back * back;
+  Command c;
+  c.engine_on = true;
+  c.u_thrust_I = a_cmd.normalized();
+  c.throttle = a_cmd.norm() * mass_kg_ / veh.max_thrust_N;
+  return c;
+}
+
 Command GuidanceCore::braking(std::int64_t t_ns, const Frame& f) noexcept {
   const auto& g = cfg_.scenario.guidance;
+  if (pitched_) {
+    return pitched_braking(t_ns, f);
+  }
   const double N_hi = f.a_max;
   const double N_lo = std::max(f.a_min, 1.02 * f.gravity);
   const PredictorState s = predictor_state(f);
@@ -428,9 +625,8 @@ Command GuidanceCore::terminal(const Frame& f) noexcept {
     status_.message =
         pinpoint_ ? "terminal: hover, translating over the site" : "terminal: hover, nulling the velocity";
   } else {
-    status_.message = pinpoint_
-                          ? "terminal: vertical descent"
-                          : "terminal: vertical descent, velocity nulled (position not known well enough to pinpoint)";
+    status_.message =
+        pinpoint_ ? "terminal: vertical descent" : "terminal: vertical descent, velocity nulled (no pinpoint)";
   }
   double a_up = f.gravity + a_ff - g.velocity_gain_per_s * (v_ref - f.v_down);
   a_up = std::clamp(a_up, f.a_min, f.a_max);

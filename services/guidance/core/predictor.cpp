@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <boost/math/tools/roots.hpp>
 #include <cmath>
+#include <limits>
+#include <numbers>
 
 namespace lunar::guidance {
 
@@ -81,7 +83,8 @@ Prediction Predictor::numerical(const PredictorState& s, double N) const noexcep
   }
   descent::Point end;
   end.u_mps = -1.0;
-  descent::numerical(params(s, N), {}, {}, &end, 1e-8, u_gate_);
+  // A turn that would end 20 km under the ground is stopped there: not ok, and cheap.
+  descent::numerical(params(s, N), {}, {}, &end, 1e-8, u_gate_, -20e3);
   r.ok = std::fabs(end.u_mps - u_gate_) < 1e-6 * std::max(1.0, u_gate_);
   r.t_go_s = end.t_s;
   r.altitude_m = end.y_m;
@@ -174,6 +177,106 @@ RangeSolution Predictor::solve_range(const PredictorState& s, double x_target_m,
                                      double N_hi) const noexcept {
   // x falls as N grows: f = x_target - x grows with N.
   return solve([&](const Prediction& p) { return x_target_m - p.x_m; }, N_lo, N_hi, 0.5, s);
+}
+
+PitchedLeg Predictor::pitched_leg(double altitude_m, double v0_mps, double v1_mps, double thrust_N, double mass_kg,
+                                  double exhaust_mps) const noexcept {
+  // With the velocity horizontal at radius r, holding the altitude takes an upward acceleration
+  // of g(r) - v^2 / r; what the engine has beyond that brakes: a_b = sqrt(N^2 - (g - v^2/r)^2),
+  // N = T / m, the vertical part at most kPitchedMaxUpFraction of it (the braking part then at
+  // least 44 %: with less, the speed stalls while the mass burns, and the speed is no longer a
+  // usable variable). Integrated in the speed (RK4, falling from v0 to v1): dt/dv = -1 / a_b,
+  // ds/dv = -(R / r) v / a_b (the surface path), dm/dv = (T / c) / a_b.
+  PitchedLeg leg;
+  const double r = radius_ + std::max(altitude_m, 0.0);
+  const double g = constant_gravity_ ? g_ : mu_ / (r * r);
+  if (!(v1_mps >= 0.0 && v0_mps >= v1_mps && thrust_N > 0.0 && mass_kg > 0.0 && exhaust_mps > 0.0) ||
+      !std::isfinite(v0_mps)) {
+    return leg;
+  }
+  struct Y {
+    double t, s, m;
+  };
+  bool ok = true;
+  const auto deriv = [&](double v, const Y& y) {
+    const double N = thrust_N / y.m;
+    const double a_up = g - v * v / r;
+    const double b2 = N * N - a_up * a_up;
+    if (!(std::fabs(a_up) <= kPitchedMaxUpFraction * N) || !(y.m > 0.0)) {
+      ok = false;
+      return Y{0.0, 0.0, 0.0};
+    }
+    const double b = std::sqrt(b2);
+    return Y{-1.0 / b, -(radius_ / r) * v / b, thrust_N / exhaust_mps / b};
+  };
+  constexpr int kSteps = 24;
+  const double h = (v1_mps - v0_mps) / kSteps;
+  Y y{0.0, 0.0, mass_kg};
+  double v = v0_mps;
+  for (int i = 0; i < kSteps && ok; ++i) {
+    const Y k1 = deriv(v, y);
+    const Y k2 = deriv(v + 0.5 * h, Y{y.t + 0.5 * h * k1.t, y.s + 0.5 * h * k1.s, y.m + 0.5 * h * k1.m});
+    const Y k3 = deriv(v + 0.5 * h, Y{y.t + 0.5 * h * k2.t, y.s + 0.5 * h * k2.s, y.m + 0.5 * h * k2.m});
+    const Y k4 = deriv(v + h, Y{y.t + h * k3.t, y.s + h * k3.s, y.m + h * k3.m});
+    y.t += h / 6.0 * (k1.t + 2.0 * k2.t + 2.0 * k3.t + k4.t);
+    y.s += h / 6.0 * (k1.s + 2.0 * k2.s + 2.0 * k3.s + k4.s);
+    y.m += h / 6.0 * (k1.m + 2.0 * k2.m + 2.0 * k3.m + k4.m);
+    v += h;
+  }
+  leg.ok = ok && std::isfinite(y.t) && std::isfinite(y.s) && y.m > 0.0;
+  leg.t_s = y.t;
+  leg.path_m = y.s;
+  leg.mass_kg = y.m;
+  return leg;
+}
+
+double Predictor::handover_speed(double altitude_m, double N_mps2, double gate_altitude_m, double v_max_mps,
+                                 double hint_mps) const noexcept {
+  // The gate altitude of a gravity turn started horizontal falls as the start speed grows (a
+  // longer turn loses more height): TOMS 748 on the speed, to 0.01 m/s, in a bracket of 2 m/s
+  // around the hint (the last cycle's answer) when it holds the root.
+  const auto margin = [&](double v) {
+    PredictorState s;
+    s.altitude_m = altitude_m;
+    s.speed_mps = v;
+    s.alpha_rad = 0.5 * std::numbers::pi;
+    const Prediction p = predict(s, N_mps2);
+    return p.ok ? p.altitude_m - gate_altitude_m : -1e12;
+  };
+  const double v_min = 1.05 * u_gate_ + 1.0;
+  double lo = v_min;
+  double hi = v_max_mps;
+  if (!(hi > lo)) {
+    return std::numeric_limits<double>::quiet_NaN();
+  }
+  double m_lo = 0.0;
+  double m_hi = 0.0;
+  bool bracketed = false;
+  if (hint_mps - 2.0 > v_min && hint_mps + 2.0 < v_max_mps) {
+    lo = hint_mps - 2.0;
+    hi = hint_mps + 2.0;
+    m_lo = margin(lo);
+    m_hi = margin(hi);
+    bracketed = m_lo >= 0.0 && m_hi < 0.0;
+  }
+  if (!bracketed) {
+    lo = v_min;
+    hi = v_max_mps;
+    m_hi = margin(hi);
+    if (m_hi >= 0.0) {
+      return hi;  // the gravity turn reaches the gate from here
+    }
+    m_lo = margin(lo);
+    if (!(m_lo >= 0.0)) {
+      return std::numeric_limits<double>::quiet_NaN();
+    }
+  }
+  using NoThrow =
+      boost::math::policies::policy<boost::math::policies::evaluation_error<boost::math::policies::ignore_error>>;
+  std::uintmax_t iters = 40;
+  const auto stop = [](double l, double r) { return std::fabs(r - l) < 0.01; };
+  const auto r = boost::math::tools::toms748_solve(margin, lo, hi, m_lo, m_hi, stop, iters, NoThrow());
+  return r.first;  // the side that still reaches the gate
 }
 
 RangeSolution Predictor::solve_altitude(const PredictorState& s, double altitude_m, double N_lo,

@@ -15,7 +15,9 @@ namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
 
-double rel(double a, double b, double scale) { return std::fabs(a - b) / std::max(std::fabs(scale), 1e-300); }
+double rel(double a, double b, double scale) {
+  return std::fabs(a - b) / std::max(std::fabs(scale), 1e-300);
+}
 
 /// The tau-family ODEs integrated directly in alpha (independent of the w substitution).
 Point tau_by_alpha_quadrature(const Params& p, double tau, double alpha) {
@@ -34,8 +36,8 @@ Point tau_by_alpha_quadrature(const Params& p, double tau, double alpha) {
   r.alpha_rad = alpha;
   r.u_mps = alpha > 0 ? u(alpha) : 0.0;
   r.t_s = q.integrate([&](double a) { return a > 0 ? tau * u(a) / (p.g_mps2 * std::sin(a)) : 0.0; }, alpha, a0, 1e-14);
-  const double loss =
-      q.integrate([&](double a) { return a > 0 ? tau * u(a) * u(a) / (p.g_mps2 * std::tan(a)) : 0.0; }, alpha, a0, 1e-14);
+  const double loss = q.integrate([&](double a) { return a > 0 ? tau * u(a) * u(a) / (p.g_mps2 * std::tan(a)) : 0.0; },
+                                  alpha, a0, 1e-14);
   const double s = q.integrate([&](double a) { return tau * u(a) * u(a) / p.g_mps2; }, alpha, a0, 1e-14);
   r.y_m = p.y0_m - loss;
   r.x_m = s * std::cos(p.psi_rad);
@@ -242,6 +244,27 @@ TEST(DescentNumericalTest, CentralGravityLosesAboutAFifthLessAltitude) {
   EXPECT_LT(ratio, 0.9);
 }
 
+// GIVEN a gravity turn from 15 km at 1692 m/s with too little thrust/mass (3 m/s^2: it needs
+// 6.4) WHEN integrated with an altitude floor of -20 km THEN it stops at the floor, still fast,
+// long before the turn would end; without the floor it ends far under the ground.
+TEST(DescentNumericalTest, AnAltitudeFloorStopsATurnThroughTheGround) {
+  Params p;
+  p.gravity = Gravity::kCentral;
+  p.y0_m = 15e3;
+  p.u0_mps = 1692.0;
+  p.alpha0_rad = 90 * kDeg;
+  p.N_mps2 = 3.0;
+  Point floor_end;
+  numerical(p, {}, {}, &floor_end, 1e-8, 30.0, -20e3);
+  EXPECT_NEAR(floor_end.y_m, -20e3, 1e-3);
+  EXPECT_GT(floor_end.u_mps, 30.0);
+  Point end;
+  numerical(p, {}, {}, &end, 1e-8, 30.0);
+  EXPECT_NEAR(end.u_mps, 30.0, 1e-6);
+  EXPECT_LT(end.y_m, -20e3);
+  EXPECT_GT(end.t_s, floor_end.t_s);
+}
+
 TEST(DescentParamsTest, BadParametersNameTheFieldAndBound) {
   Params p;
   p.N_mps2 = 1.5;
@@ -332,10 +355,18 @@ TEST(DescentTargetingTest, HundredsOfStatesEachChoiceMeetsTheGateInTheCentralGra
     in.range_m = uniform(150e3, 700e3);
     const TargetingResult r = target(in, cfg);
     switch (r.verdict) {
-      case TargetingVerdict::kIgnite: ++ignite; break;
-      case TargetingVerdict::kWait: ++wait; break;
-      case TargetingVerdict::kNextOrbit: ++next_orbit; break;
-      case TargetingVerdict::kUnreachable: ++unreachable; break;
+      case TargetingVerdict::kIgnite:
+        ++ignite;
+        break;
+      case TargetingVerdict::kWait:
+        ++wait;
+        break;
+      case TargetingVerdict::kNextOrbit:
+        ++next_orbit;
+        break;
+      case TargetingVerdict::kUnreachable:
+        ++unreachable;
+        break;
     }
     if (r.verdict == TargetingVerdict::kUnreachable) {
       continue;
@@ -358,7 +389,8 @@ TEST(DescentTargetingTest, HundredsOfStatesEachChoiceMeetsTheGateInTheCentralGra
   EXPECT_GT(wait, 20);
   EXPECT_GT(next_orbit, 20);
   EXPECT_LT(unreachable, 150);
-  std::printf("targeting sweep: %d ignite, %d wait, %d next orbit, %d unreachable\n", ignite, wait, next_orbit, unreachable);
+  std::printf("targeting sweep: %d ignite, %d wait, %d next orbit, %d unreachable\n", ignite, wait, next_orbit,
+              unreachable);
 }
 
 TEST(DescentTargetingTest, ARangeEqualToTheBurnGivesIgniteAndThePaperStateIsReachable) {

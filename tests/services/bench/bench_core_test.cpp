@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
+#include <vector>
 
 #include "lunar/bench/inprocess.hpp"
 #include "lunar/bench/launcher.hpp"
@@ -162,8 +164,8 @@ struct JudgedRun {
   RunSummary s;
 };
 
-JudgedRun fly_and_judge(const Scenario& sc) {
-  JudgedRun j{run_inprocess(sc), RunSummary{}};
+JudgedRun fly_and_judge(const Scenario& sc, std::ostream* trace = nullptr) {
+  JudgedRun j{run_inprocess(sc, nullptr, nullptr, 1000, trace), RunSummary{}};
   j.s.sim_time_s = j.r.sim_time_s;
   j.s.touchdown = j.r.touchdown;
   j.s.verdict = Verdict::kLanded;
@@ -218,6 +220,88 @@ TEST(ClosedLoopScenarioTest, Stim300LandsSoftlyWithTheMissReported) {
   EXPECT_LT(j.r.touchdown->miss_distance_m, 5000.0);
   EXPECT_GT(j.r.touchdown->propellant_left_kg, 50.0);
   EXPECT_EQ(exit_code(j.s, sc.expect_verdict), kExitOk);
+}
+
+/// One row of the guidance trace (once a sim second and at each phase change).
+struct TraceRow {
+  double t_s = 0.0;
+  std::string phase;
+  double altitude_m = 0.0;  ///< truth
+  double speed_mps = 0.0;   ///< truth, relative to the surface
+  std::string message;
+};
+
+std::vector<TraceRow> parse_trace(const std::string& csv) {
+  std::vector<TraceRow> rows;
+  std::istringstream in(csv);
+  std::string line;
+  std::getline(in, line);  // header
+  while (std::getline(in, line)) {
+    TraceRow r;
+    std::istringstream f(line);
+    std::string cell;
+    std::getline(f, cell, ',');
+    r.t_s = std::stod(cell);
+    std::getline(f, r.phase, ',');
+    std::getline(f, cell, ',');
+    r.altitude_m = std::stod(cell);
+    std::getline(f, cell, ',');
+    r.speed_mps = std::stod(cell);
+    const auto q = line.find('"');  // the message, last and quoted (it may hold commas)
+    r.message = q == std::string::npos ? "" : line.substr(q + 1, line.size() - q - 2);
+    rows.push_back(r);
+  }
+  return rows;
+}
+
+// GIVEN descent-orbit-perilune (the site 10 deg past the 15 km perilune of a 100 x 15 km orbit:
+// no gravity turn reaches it) WHEN it runs in process THEN it lands within the nominal limits
+// (miss <= 10 m); on the way the pitched braking phase holds the altitude of its ignition to
+// within 100 m for more than 100 s while it takes off more than 40 % of the speed, then hands
+// over to the gravity turn's predictor-corrector, and every status message fits the IDL's
+// string<64>.
+TEST(ClosedLoopScenarioTest, PastALowPeriluneItBrakesPitchedThenFliesTheGravityTurn) {
+  const Scenario sc = deploy_scenario("descent-orbit-perilune");
+  std::ostringstream trace;
+  const JudgedRun j = fly_and_judge(sc, &trace);
+  expect_landed_within_limits(j, 4);
+  EXPECT_EQ(exit_code(j.s, sc.expect_verdict), kExitOk);
+  const std::vector<TraceRow> rows = parse_trace(trace.str());
+  std::vector<TraceRow> pitched;
+  bool handed_over = false;
+  for (const TraceRow& r : rows) {
+    EXPECT_LE(r.message.size(), 64u) << r.message;
+    if (r.message == "braking: pitched, holding the altitude") {
+      EXPECT_FALSE(handed_over) << "pitched again at t = " << r.t_s;
+      pitched.push_back(r);
+    }
+    handed_over = handed_over || (!pitched.empty() && r.message == "braking: predictor-corrector");
+  }
+  ASSERT_GT(pitched.size(), 100u);
+  EXPECT_TRUE(handed_over);
+  for (const TraceRow& r : pitched) {
+    EXPECT_NEAR(r.altitude_m, pitched.front().altitude_m, 100.0) << "t = " << r.t_s;
+  }
+  EXPECT_LT(pitched.back().speed_mps, 0.6 * pitched.front().speed_mps);
+  EXPECT_LT(pitched.front().altitude_m, 20e3);  // near the perilune, where the gravity turn cannot reach
+}
+
+// GIVEN descent-orbit-perilune with pitched_braking off WHEN it runs THEN targeting finds no
+// thrust/mass for a gravity turn, never ignites, and the lander stays in orbit with all its
+// propellant: no touchdown.
+TEST(ClosedLoopScenarioTest, WithoutPitchedBrakingThatSiteIsUnreachable) {
+  Scenario sc = deploy_scenario("descent-orbit-perilune");
+  sc.guidance.pitched_braking = false;
+  sc.duration_ns = s_to_ns(1200.0);  // the pitched ignition comes at 1065 s
+  std::ostringstream trace;
+  const JudgedRun j = fly_and_judge(sc, &trace);
+  EXPECT_EQ(j.s.verdict, Verdict::kNoTouchdown);
+  EXPECT_GT(j.r.final_truth.altitude_m, 14e3);
+  EXPECT_DOUBLE_EQ(j.r.final_truth.mass_kg, sc.vehicle.dry_mass_kg + sc.vehicle.propellant_kg);
+  const std::vector<TraceRow> rows = parse_trace(trace.str());
+  ASSERT_FALSE(rows.empty());
+  EXPECT_EQ(rows.back().phase, "ignition_wait");
+  EXPECT_EQ(rows.back().message, "unreachable: no thrust/mass meets the gate");
 }
 
 // GIVEN the nominal scenario with the abort command on its timeline during braking WHEN it runs

@@ -129,6 +129,37 @@ TEST(GuidanceCommandsTest, DescendNeedsArmAndIgnitionWaitsForTheTargetedPoint) {
   EXPECT_NEAR(out.status.predicted_gate_altitude_m, 500.0, 5.0);
 }
 
+// GIVEN the site 10 deg past the 15 km perilune of a 100 x 15 km orbit (descent-orbit-perilune),
+// the lander 60 deg before it WHEN armed and go for descent THEN no gravity turn reaches the site,
+// and targeting plans the pitched braking phase: too far, wait, with the wait range the rest of
+// the arc and the gate at its altitude; with pitched_braking off the site is unreachable.
+TEST(GuidanceCommandsTest, BeyondALowPeriluneTargetingPlansAPitchedBrakingPhase) {
+  for (const bool pitched : {true, false}) {
+    Scenario sc = load_scenario(std::string(LUNAR_SOURCE_DIR) + "/deploy/scenarios/descent-orbit-perilune.yaml");
+    sc.commands.clear();
+    sc.guidance.pitched_braking = pitched;
+    GuidanceCore core(Config{sc});
+    Inputs in;
+    core.enqueue({s_to_ns(0.02), OperatorCommandType::kArm, 0.0, 0.0});
+    core.enqueue({s_to_ns(0.04), OperatorCommandType::kDescend, 0.0, 0.0});
+    core.step(s_to_ns(0.02), in);
+    core.step(s_to_ns(0.04), in);
+    const Outputs out = core.step(s_to_ns(0.06), in);
+    EXPECT_EQ(out.status.phase, Phase::kIgnitionWait);
+    EXPECT_FALSE(out.command.engine_on);
+    if (pitched) {
+      EXPECT_STREQ(out.status.message, "go for descent (pitched braking): too far, wait");
+      EXPECT_GT(out.status.wait_range_m, 1.5e6);  // 70 deg of arc less the 360 km of the burn
+      EXPECT_LT(out.status.wait_range_m, 2.0e6);
+      EXPECT_NEAR(out.status.predicted_gate_altitude_m, 500.0, 5.0);
+      EXPECT_GT(out.status.time_to_go_s, 300.0);
+    } else {
+      EXPECT_STREQ(out.status.message, "unreachable: no thrust/mass meets the gate");
+      EXPECT_EQ(out.status.wait_range_m, 0.0);
+    }
+  }
+}
+
 // GIVEN an armed computer WHEN abort comes before ignition THEN it stays in orbit, engine off.
 TEST(GuidanceCommandsTest, AbortBeforeIgnitionStaysInOrbit) {
   GuidanceCore core(Config{closed_loop()});

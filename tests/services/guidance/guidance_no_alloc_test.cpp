@@ -1,7 +1,8 @@
 // The flight computer allocates nothing after construction: every operator new of this test
 // binary is counted around GuidanceCore::step and enqueue through a whole closed-loop descent
 // (coast, ignition wait, braking with a retarget, terminal, to contact), with the analytical
-// predictor, and through the first seconds of braking with the numerical one. The flight is the
+// predictor, and through the first seconds of braking with the numerical one; and a descent with
+// the pitched braking phase (descent-orbit-perilune). The flight is the
 // bench's own in-process run, observed through its guidance hook.
 #include <gtest/gtest.h>
 
@@ -20,11 +21,19 @@ struct CountingHook : bench::GuidanceHook {
   long allocations = 0;
   long before = 0;
   std::set<std::string> phases;
+  std::set<std::string> messages;
   void before_call() override { before = test::g_allocations.load(); }
   void after_enqueue() override { allocations += test::g_allocations.load() - before; }
   void after_step(const Outputs& out) override {
     allocations += test::g_allocations.load() - before;
     phases.insert(phase_name(out.status.phase));  // (may allocate: after the count)
+    messages.insert(out.status.message);
+  }
+  /// Every status message of the flight fits GuidanceStatus.message (string<64>).
+  void expect_messages_fit() const {
+    for (const std::string& m : messages) {
+      EXPECT_LE(m.size(), 64u) << m;
+    }
   }
 };
 
@@ -40,6 +49,7 @@ TEST(GuidanceNoAllocTest, AWholeClosedLoopDescentAllocatesNothingInStep) {
   const Scenario sc = load_scenario(std::string(LUNAR_SOURCE_DIR) + "/deploy/scenarios/retarget.yaml");
   const CountingHook f = fly(sc);
   EXPECT_EQ(f.allocations, 0);
+  f.expect_messages_fit();
   // (The run ends at contact, before a cycle in the touchdown phase.)
   for (const char* p : {"coast", "ignition_wait", "braking", "terminal"}) {
     EXPECT_TRUE(f.phases.count(p)) << "the flight never reached " << p;
@@ -53,6 +63,18 @@ TEST(GuidanceNoAllocTest, TheNumericalPredictorAllocatesNothingEither) {
   const CountingHook f = fly(sc);
   EXPECT_EQ(f.allocations, 0);
   EXPECT_TRUE(f.phases.count("braking"));
+}
+
+TEST(GuidanceNoAllocTest, PitchedBrakingAllocatesNothing) {
+  const Scenario sc = load_scenario(std::string(LUNAR_SOURCE_DIR) + "/deploy/scenarios/descent-orbit-perilune.yaml");
+  const CountingHook f = fly(sc);
+  EXPECT_EQ(f.allocations, 0);
+  f.expect_messages_fit();
+  for (const char* m : {"go for descent (pitched braking): too far, wait", "ignition: pitched braking",
+                        "braking: pitched, holding the altitude", "braking: predictor-corrector"}) {
+    EXPECT_TRUE(f.messages.count(m)) << "the flight never said " << m;
+  }
+  EXPECT_TRUE(f.phases.count("terminal"));
 }
 
 }  // namespace

@@ -13,6 +13,7 @@
 /// noexcept neither allocate nor throw (for flight use).
 
 #include <cstddef>
+#include <limits>
 #include <numbers>
 #include <span>
 #include <string>
@@ -117,9 +118,12 @@ class LambertSolution {
 };
 
 /// The full equations integrated in time, sampled where alpha crosses each of alphas
-/// (descending), until the speed falls below u_stop_mps. Writes up to out.size() points and
-/// returns how many it wrote; *end receives the final state (the alpha -> 0 limit row).
+/// (descending), until the speed falls below u_stop_mps, or the altitude below y_stop_m (a
+/// trajectory through the ground is otherwise followed toward the centre, where central gravity
+/// makes the steps collapse). Writes up to out.size() points and returns how many it wrote; *end
+/// receives the final state (the alpha -> 0 limit row, or the altitude floor's crossing).
 std::size_t numerical(const Params& p, std::span<const double> alphas, std::span<Point> out, Point* end,
-                      double rtol = 1e-10, double u_stop_mps = 1e-3) noexcept;
+                      double rtol = 1e-10, double u_stop_mps = 1e-3,
+                      double y_stop_m = -std::numeric_limits<double>::infinity()) noexcept;
 
 }  // namespace lunar::descent

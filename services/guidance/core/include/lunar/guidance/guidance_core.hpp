@@ -133,6 +133,17 @@ class GuidanceCore {
 
  private:
   struct Frame;  // local geometry of one cycle
+  /// Pitched braking from here: the leg at the altitude held, then the gravity turn from the
+  /// handover speed at the design thrust/mass.
+  struct PitchedPlan {
+    bool ok = false;
+    double v_handover_mps = 0.0;  ///< horizontal inertial speed of the handover
+    double N_turn_mps2 = 0.0;     ///< design thrust/mass of the gravity turn (throttle margin)
+    PitchedLeg leg;
+    Prediction turn;
+    double path_m = 0.0;  ///< both, along the surface
+    double t_go_s = 0.0;  ///< both: to the gate
+  };
   void execute_commands(std::int64_t t_ns, const Frame& f) noexcept;
   Command steer(std::int64_t t_ns, const Frame& f) noexcept;
   void limit_divert(const Frame& f, std::int64_t t_ns) noexcept;
@@ -140,6 +151,10 @@ class GuidanceCore {
   Command ignition_wait(const Frame& f) noexcept;
   void ignite(const Frame& f, double N) noexcept;
   Command braking(std::int64_t t_ns, const Frame& f) noexcept;
+  PitchedPlan pitched_plan(const Frame& f, double throttle) noexcept;
+  double pitched_throttle_for(const Frame& f, const PitchedPlan& plan, double range_m, int* saturated) const noexcept;
+  void ignite_pitched(const Frame& f, const PitchedPlan& plan) noexcept;
+  Command pitched_braking(std::int64_t t_ns, const Frame& f) noexcept;
   Command terminal(const Frame& f) noexcept;
   Command abort_climb(const Frame& f) noexcept;
   Command open_loop(std::int64_t t_ns, const Frame& f) noexcept;
@@ -168,6 +183,13 @@ class GuidanceCore {
   double a_lat_ = 0.0;  ///< cross-range acceleration of the last cycle
   double t_go_s_ = 0.0;
   bool corrector_frozen_ = false;
+  bool pitched_ = false;                         ///< braking: in the pitched (altitude-hold) leg
+  double pitched_throttle_ = 0.0;                ///< its throttle, closed on the range
+  double pitched_h_ref_m_ = 0.0;                 ///< the altitude it holds (that of its ignition)
+  double pitched_v_star_mps_ = 0.0;              ///< the last plan's handover speed (warm start)
+  double pitched_N_turn_mps2_ = 0.0;             ///< the last plan's gravity-turn thrust/mass
+  bool gravity_turn_unreachable_ = false;        ///< ignition wait: the last targeting said so
+  std::int64_t next_reachability_check_ns_ = 0;  ///< ignition wait: when to run it again
   std::int64_t now_ns_ = 0;
   std::int64_t last_calibration_ns_ = 0;
   bool burn_done_ = false;       ///< open loop: the burn ended

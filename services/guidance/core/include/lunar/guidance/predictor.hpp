@@ -10,7 +10,10 @@
 ///    at a low rate (scale factors on time, altitude loss and ground path): the real Gamma falls
 ///    from about 0.95 to 0 along the burn, so no single tau holds from orbit to the gate;
 ///  - numerical: the descent library's numerical solution with the guidance's gravity model
-///    (central, or constant in paper mode) integrated every call.
+///    (central, or constant in paper mode) integrated every call; a turn that would pass 20 km
+///    under the ground is stopped there and is not ok (followed on, it dives toward the centre,
+///    where central gravity makes the steps collapse: once most of this predictor's cost).
+/// And the pitched braking phase's pieces: its altitude-hold leg and the handover speed.
 /// Neither allocates nor throws.
 
 #include "lunar/descent/descent.hpp"
@@ -41,6 +44,19 @@ struct RangeSolution {
   int evaluations = 0;
 };
 
+/// Pitched braking: the largest share of the thrust/mass the altitude hold may point up (64 deg
+/// of pitch above the horizontal).
+inline constexpr double kPitchedMaxUpFraction = 0.9;
+
+/// A pitched braking leg: constant thrust, the altitude held (the velocity horizontal, the thrust
+/// pitched up by what gravity less the centrifugal term asks), from one inertial speed to another.
+struct PitchedLeg {
+  bool ok = false;
+  double path_m = 0.0;   ///< along the surface
+  double t_s = 0.0;      ///< duration
+  double mass_kg = 0.0;  ///< at its end
+};
+
 enum class PredictorKind { kAnalytical, kNumerical };
 
 class Predictor {
@@ -58,6 +74,18 @@ class Predictor {
   RangeSolution solve_range(const PredictorState& s, double x_target_m, double N_lo, double N_hi) const noexcept;
   /// N in [N_lo, N_hi] whose predicted gate altitude equals altitude_m (it grows with N).
   RangeSolution solve_altitude(const PredictorState& s, double altitude_m, double N_lo, double N_hi) const noexcept;
+
+  /// Pitched braking at altitude_m from v0 down to v1 (< v0) at thrust_N, starting at mass_kg,
+  /// with exhaust velocity c (Isp g0). Not ok where holding the altitude would take more than
+  /// kPitchedMaxUpFraction of the thrust/mass.
+  PitchedLeg pitched_leg(double altitude_m, double v0_mps, double v1_mps, double thrust_N, double mass_kg,
+                         double exhaust_mps) const noexcept;
+  /// The highest speed, at most v_max, from which a gravity turn at N starting horizontal at
+  /// altitude_m still reaches the gate at gate_altitude_m: where a pitched braking phase hands
+  /// over. NaN if not even a start at the gate speed does (N too small for the altitude).
+  /// hint_mps: a guess (the last answer), 0 if none.
+  double handover_speed(double altitude_m, double N_mps2, double gate_altitude_m, double v_max_mps,
+                        double hint_mps = 0.0) const noexcept;
 
   PredictorKind kind() const { return kind_; }
   int tau() const { return tau_; }
