@@ -1,9 +1,10 @@
 # A site beyond the perilune of a 100 x 15 km descent orbit: no gravity turn reaches it (from
-# 15 km a pure gravity turn needs about 6.5 m/s^2 of thrust/mass, the lander has 4.1), so
-# guidance flies a pitched braking phase first: the altitude of its ignition held at constant
-# throttle, the thrust pitched up by what gravity less the centrifugal term asks, braking with the
-# rest, until the gravity turn at the design thrust/mass (throttle_margin of the then lighter
-# lander) reaches the gate; then the gravity turn and the terminal descent as in nominal.yaml.
+# 15 km at 1692 m/s a pure gravity turn needs 6.4 m/s^2 of thrust/mass, the lander has 4.1), so
+# guidance flies a pitched braking phase first: the altitude of its ignition held, the throttle
+# planned at throttle_margin and closed on the range, the thrust pitched up by what gravity less
+# the centrifugal term asks, braking with the rest, until the gravity turn at the design
+# thrust/mass (throttle_margin of the then lighter lander) reaches the gate; then the gravity
+# turn and the terminal descent as in nominal.yaml.
 # The lander starts 60 deg before perilune (true anomaly 300 deg); the site is 10 deg past it.
 # Ideal sensors, Moon rotation on.
 name: descent-orbit-perilune

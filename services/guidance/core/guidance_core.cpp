@@ -13,7 +13,8 @@ namespace lunar::guidance {
 namespace {
 
 constexpr std::uint32_t kImuValid = 1U;
-const Vec3 kAltimeterBeam_B = -Vec3::UnitX();  // the altimeter looks along the thrust axis, down
+constexpr std::int64_t kNoticeHold_ns = 2'000'000'000;  // a command's outcome stays in the status 2 s
+const Vec3 kAltimeterBeam_B = -Vec3::UnitX();           // the altimeter looks along the thrust axis, down
 
 NavConfig nav_config(const Scenario& sc) {
   NavConfig n;
@@ -159,6 +160,10 @@ void GuidanceCore::reset(std::int64_t t0_ns) {
   pitched_h_ref_m_ = 0.0;
   pitched_v_star_mps_ = 0.0;
   pitched_N_turn_mps2_ = 0.0;
+  pitched_failed_cycles_ = 0;
+  pitched_calibrated_ = false;
+  notice_ = "";
+  notice_until_ns_ = 0;
   gravity_turn_unreachable_ = false;
   next_reachability_check_ns_ = 0;
   pending_count_ = 0;
@@ -204,7 +209,7 @@ bool GuidanceCore::retarget_reachable(const Frame& f, double lat_deg, double lon
   const double range = moon_.radius_m() * std::atan2(f.up.cross(site).norm(), f.up.dot(site));
   if (pitched_) {
     // Within reach if the pitched leg's throttle can close the range to the new site.
-    const PitchedPlan plan = pitched_plan(f, pitched_throttle_);
+    const PitchedPlan plan = pitched_plan(f, pitched_throttle_, false);
     int saturated = 0;
     pitched_throttle_for(f, plan, range, &saturated);
     return plan.ok && saturated == 0;
@@ -258,9 +263,11 @@ void GuidanceCore::execute_commands(std::int64_t t_ns, const Frame& f) noexcept 
         if (retarget_reachable(f, c.lat_deg, c.lon_deg, t_ns)) {
           site_lat_deg_ = c.lat_deg;
           site_lon_deg_ = c.lon_deg;
+          next_reachability_check_ns_ = t_ns;  // a new site: ask the gravity turn again at once
         } else {
           ++status_.rejected_commands;
-          status_.message = "retarget rejected: out of reach";
+          notice_ = "retarget rejected: out of reach";
+          notice_until_ns_ = t_ns + kNoticeHold_ns;
         }
         break;
     }
@@ -328,12 +335,24 @@ Command GuidanceCore::ignition_wait(const Frame& f) noexcept {
     next_reachability_check_ns_ = now_ns_ + 1'000'000'000;
   }
   PitchedPlan plan;
-  const bool pitched = r.verdict == descent::TargetingVerdict::kUnreachable && cfg_.scenario.guidance.pitched_braking;
+  const auto& g = cfg_.scenario.guidance;
+  bool pitched = r.verdict == descent::TargetingVerdict::kUnreachable && g.pitched_braking;
   if (pitched) {
-    const auto& veh = cfg_.scenario.vehicle;
-    plan = pitched_plan(f, cfg_.scenario.guidance.throttle_margin * veh.throttle_max);
+    if (pitched_v_star_mps_ > 0.0 &&
+        (!pitched_calibrated_ ||
+         (g.predictor_calibration_s > 0.0 && ns_to_s(now_ns_ - last_calibration_ns_) >= g.predictor_calibration_s))) {
+      // The analytical predictor fitted (tau too) where the last plan hands over: the plan and
+      // the verdicts rest on it.
+      calibrate_at_handover(f, true);
+      pitched_calibrated_ = true;
+    }
+    plan = pitched_plan(f, g.throttle_margin * cfg_.scenario.vehicle.throttle_max, true);
+    // Only where a gravity turn at the design thrust/mass cannot reach the gate from here (too low
+    // for the speed): unreachable for the other reasons (the turn ends above the gate even at the
+    // lowest thrust, no solution within tolerance) stays unreachable.
+    pitched = plan.ok && plan.v_handover_mps < f.speed_I * std::sin(f.alpha_I);
     const double tol = f.speed * dt;
-    if (plan.ok) {
+    if (pitched) {
       r.verdict = plan.path_m < f.range - tol   ? descent::TargetingVerdict::kWait
                   : plan.path_m > f.range + tol ? descent::TargetingVerdict::kNextOrbit
                                                 : descent::TargetingVerdict::kIgnite;
@@ -351,7 +370,7 @@ Command GuidanceCore::ignition_wait(const Frame& f) noexcept {
   const bool at_point = r.verdict == descent::TargetingVerdict::kIgnite || passed;
   if (at_point && status_.descent_authorised) {
     if (pitched) {
-      ignite_pitched(f, plan);
+      ignite_pitched(f);
       status_.message = "ignition: pitched braking";
     } else {
       ignite(f, r.N_mps2);
@@ -372,46 +391,81 @@ Command GuidanceCore::ignition_wait(const Frame& f) noexcept {
   return coast(f);
 }
 
-GuidanceCore::PitchedPlan GuidanceCore::pitched_plan(const Frame& f, double throttle) noexcept {
+GuidanceCore::PitchedPlan GuidanceCore::pitched_plan(const Frame& f, double throttle, bool remember) noexcept {
   // The handover speed depends on the gravity turn's thrust/mass, which depends on the mass left
-  // at the handover, which depends on the handover speed: a fixed point, a few iterations from
-  // the last cycle's solution.
+  // at the handover, which depends on the handover speed: a fixed point, iterated from the last
+  // cycle's solution, to 0.05 m/s.
+  // The leg is planned horizontal at the current altitude: a vertical speed at ignition (tens of
+  // m/s away from perilune) is left to the altitude loop and the range to the corrector.
   const auto& veh = cfg_.scenario.vehicle;
   const auto& g = cfg_.scenario.guidance;
   const double c = veh.isp_s * kG0_mps2;
   const double thrust_N = throttle * veh.max_thrust_N;
   const double v0 = f.speed_I * std::sin(f.alpha_I);  // the horizontal inertial speed
+  const auto design_N = [&](const PitchedLeg& leg) {
+    return g.throttle_margin * veh.throttle_max * veh.max_thrust_N / leg.mass_kg;
+  };
   PitchedPlan plan;
-  double v_star = pitched_v_star_mps_ > 0.0 ? std::min(pitched_v_star_mps_, v0) : 0.3 * v0;
-  for (int i = 0; i < 4; ++i) {
-    const PitchedLeg leg = predictor_.pitched_leg(f.altitude, v0, v_star, thrust_N, mass_kg_, c);
+  // H(v): the handover speed for a handover planned at v; H falls as v grows (a shorter leg
+  // leaves more mass, so less thrust/mass for the turn), so H(v) - v has one root: secant
+  // steps from the warm start.
+  const auto H = [&](double v) {
+    const PitchedLeg leg = predictor_.pitched_leg(f.altitude, v0, v, thrust_N, mass_kg_, c);
     if (!leg.ok || leg.mass_kg < veh.dry_mass_kg) {
+      return std::numeric_limits<double>::quiet_NaN();
+    }
+    return predictor_.handover_speed(f.altitude, design_N(leg), g.gate_altitude_m, v0, v);
+  };
+  double v_a = pitched_v_star_mps_ > 0.0 ? std::min(pitched_v_star_mps_, v0) : 0.3 * v0;
+  double g_a = H(v_a) - v_a;
+  if (!std::isfinite(g_a)) {
+    return plan;
+  }
+  double v_star = v_a + g_a;  // one plain iteration gives the second point
+  bool converged = std::fabs(g_a) < 0.05;
+  for (int i = 0; i < 8 && !converged; ++i) {
+    const double g_b = H(v_star) - v_star;
+    if (!std::isfinite(g_b)) {
       return plan;
     }
-    plan.N_turn_mps2 = g.throttle_margin * veh.throttle_max * veh.max_thrust_N / leg.mass_kg;
-    const double v = predictor_.handover_speed(f.altitude, plan.N_turn_mps2, g.gate_altitude_m, v0, v_star);
-    if (!std::isfinite(v)) {
-      return plan;
-    }
-    const bool converged = std::fabs(v - v_star) < 0.05;
-    v_star = v;
+    converged = std::fabs(g_b) < 0.05;
     if (converged) {
       break;
     }
+    const double slope = (g_b - g_a) / (v_star - v_a);
+    const double next = slope < 0.0 ? v_star - g_b / slope : v_star + g_b;  // secant (H - v falls)
+    v_a = v_star;
+    g_a = g_b;
+    v_star = std::clamp(next, 0.0, v0);
   }
-  pitched_v_star_mps_ = v_star;
-  pitched_N_turn_mps2_ = plan.N_turn_mps2;
-  plan.v_handover_mps = v_star;
   plan.leg = predictor_.pitched_leg(f.altitude, v0, v_star, thrust_N, mass_kg_, c);
+  if (!converged || !plan.leg.ok || plan.leg.mass_kg < veh.dry_mass_kg) {
+    return plan;
+  }
+  plan.N_turn_mps2 = design_N(plan.leg);
+  plan.v_handover_mps = v_star;
   PredictorState s;
   s.altitude_m = f.altitude;
   s.speed_mps = v_star;
   s.alpha_rad = 0.5 * std::numbers::pi;
   plan.turn = predictor_.predict(s, plan.N_turn_mps2);
-  plan.ok = plan.leg.ok && plan.leg.mass_kg >= veh.dry_mass_kg && plan.turn.ok;
+  plan.ok = plan.turn.ok;
   plan.path_m = plan.leg.path_m + plan.turn.path_m;
   plan.t_go_s = plan.leg.t_s + plan.turn.t_go_s;
+  if (plan.ok && remember) {
+    pitched_v_star_mps_ = v_star;
+    pitched_N_turn_mps2_ = plan.N_turn_mps2;
+  }
   return plan;
+}
+
+void GuidanceCore::calibrate_at_handover(const Frame& f, bool fit_tau) noexcept {
+  PredictorState s;
+  s.altitude_m = f.altitude;
+  s.speed_mps = pitched_v_star_mps_;
+  s.alpha_rad = 0.5 * std::numbers::pi;
+  predictor_.calibrate(s, pitched_N_turn_mps2_, fit_tau);
+  last_calibration_ns_ = now_ns_;
 }
 
 double GuidanceCore::pitched_throttle_for(const Frame& f, const PitchedPlan& plan, double range_m,
@@ -445,42 +499,36 @@ double GuidanceCore::pitched_throttle_for(const Frame& f, const PitchedPlan& pla
   return 0.5 * (lo + hi);
 }
 
-void GuidanceCore::ignite_pitched(const Frame& f, const PitchedPlan& plan) noexcept {
+void GuidanceCore::ignite_pitched(const Frame& f) noexcept {
   flight_phase_ = Phase::kBraking;
   pitched_ = true;
+  pitched_failed_cycles_ = 0;
   pitched_throttle_ = cfg_.scenario.guidance.throttle_margin * cfg_.scenario.vehicle.throttle_max;
   pitched_h_ref_m_ = f.altitude;
-  PredictorState s;
-  s.altitude_m = f.altitude;
-  s.speed_mps = plan.v_handover_mps;
-  s.alpha_rad = 0.5 * std::numbers::pi;
-  predictor_.calibrate(s, plan.N_turn_mps2, true);
-  last_calibration_ns_ = now_ns_;
 }
 
 Command GuidanceCore::pitched_braking(std::int64_t t_ns, const Frame& f) noexcept {
   const auto& g = cfg_.scenario.guidance;
-  const auto& veh = cfg_.scenario.vehicle;
   if (g.predictor_calibration_s > 0.0 && ns_to_s(t_ns - last_calibration_ns_) >= g.predictor_calibration_s) {
-    // The analytical predictor re-fitted where the plan hands over (the last cycle's plan).
-    PredictorState s;
-    s.altitude_m = f.altitude;
-    s.speed_mps = pitched_v_star_mps_;
-    s.alpha_rad = 0.5 * std::numbers::pi;
-    predictor_.calibrate(s, pitched_N_turn_mps2_, false);
-    last_calibration_ns_ = t_ns;
+    calibrate_at_handover(f, false);  // where the last cycle's plan hands over
   }
-  const PitchedPlan plan = pitched_plan(f, pitched_throttle_);
+  const PitchedPlan plan = pitched_plan(f, pitched_throttle_, true);
   const double v_h = f.speed_I * std::sin(f.alpha_I);
-  if (!plan.ok || plan.v_handover_mps >= v_h) {
+  pitched_failed_cycles_ = plan.ok ? 0 : pitched_failed_cycles_ + 1;
+  const bool no_plan = pitched_failed_cycles_ * ns_to_s(cfg_.scenario.rates.guidance_period_ns) >= 1.0;
+  if ((plan.ok && plan.v_handover_mps >= v_h) || no_plan) {
     // A gravity turn at the design thrust/mass now reaches the gate: hand over to it. Or no plan
-    // holds any more (the engine cannot hold the altitude, or the propellant would not last):
-    // the gravity turn with its altitude priority is then the best left.
+    // has held for a second (the engine cannot hold the altitude with 90 % of its thrust, or the
+    // propellant would not last): the gravity turn with its altitude priority is the best left.
     pitched_ = false;
     N_cmd_ = plan.ok ? std::min(plan.N_turn_mps2, f.a_max) : f.a_max;
     predictor_.calibrate(predictor_state(f), N_cmd_, true);
     last_calibration_ns_ = t_ns;
     return braking(t_ns, f);
+  }
+  if (!plan.ok) {
+    status_.message = "braking: pitched, no plan (throttle held)";
+    return pitched_thrust(f);
   }
   status_.message = "braking: pitched, holding the altitude";
   int saturated = 0;
@@ -491,6 +539,13 @@ Command GuidanceCore::pitched_braking(std::int64_t t_ns, const Frame& f) noexcep
     status_.message = saturated > 0 ? "braking: pitched, full thrust (site short)" : "braking: pitched, site long";
   }
   status_.time_to_go_s = t_go_s_;
+  return pitched_thrust(f);
+}
+
+Command GuidanceCore::pitched_thrust(const Frame& f) noexcept {
+  const auto& g = cfg_.scenario.guidance;
+  const auto& veh = cfg_.scenario.vehicle;
+  const double v_h = f.speed_I * std::sin(f.alpha_I);
   // Thrust: the vertical part holds the altitude (gravity less the centrifugal term, plus a
   // second-order loop on the altitude), the lateral part turns the heading onto the site as in the
   // gravity turn, the rest brakes against the horizontal velocity.
@@ -884,6 +939,9 @@ Outputs GuidanceCore::step(std::int64_t t_ns, const Inputs& in) noexcept {
   last_step_ns_ = t_ns;
 
   status_.phase = stale ? Phase::kFault : flight_phase_;
+  if (t_ns < notice_until_ns_) {
+    status_.message = notice_;  // an operator command's outcome, held so telemetry shows it
+  }
   if (stale) {
     status_.message = "safe mode: IMU data stale, dead reckoning";
   }

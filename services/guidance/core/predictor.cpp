@@ -188,10 +188,11 @@ PitchedLeg Predictor::pitched_leg(double altitude_m, double v0_mps, double v1_mp
   // usable variable). Integrated in the speed (RK4, falling from v0 to v1): dt/dv = -1 / a_b,
   // ds/dv = -(R / r) v / a_b (the surface path), dm/dv = (T / c) / a_b.
   PitchedLeg leg;
-  const double r = radius_ + std::max(altitude_m, 0.0);
+  const double r = radius_ + altitude_m;
   const double g = constant_gravity_ ? g_ : mu_ / (r * r);
-  if (!(v1_mps >= 0.0 && v0_mps >= v1_mps && thrust_N > 0.0 && mass_kg > 0.0 && exhaust_mps > 0.0) ||
-      !std::isfinite(v0_mps)) {
+  if (!(altitude_m >= 0.0 && v1_mps >= 0.0 && v0_mps >= v1_mps && thrust_N > 0.0 && mass_kg > 0.0 &&
+        exhaust_mps > 0.0) ||
+      !std::isfinite(v0_mps) || !std::isfinite(altitude_m)) {
     return leg;
   }
   struct Y {

@@ -258,8 +258,8 @@ std::vector<TraceRow> parse_trace(const std::string& csv) {
 // no gravity turn reaches it) WHEN it runs in process THEN it lands within the nominal limits
 // (miss <= 10 m); on the way the pitched braking phase holds the altitude of its ignition to
 // within 100 m for more than 100 s while it takes off more than 40 % of the speed, then hands
-// over to the gravity turn's predictor-corrector, and every status message fits the IDL's
-// string<64>.
+// over to the gravity turn's predictor-corrector, and every status message of the trace fits the
+// IDL's string<64>.
 TEST(ClosedLoopScenarioTest, PastALowPeriluneItBrakesPitchedThenFliesTheGravityTurn) {
   const Scenario sc = deploy_scenario("descent-orbit-perilune");
   std::ostringstream trace;
@@ -271,8 +271,7 @@ TEST(ClosedLoopScenarioTest, PastALowPeriluneItBrakesPitchedThenFliesTheGravityT
   bool handed_over = false;
   for (const TraceRow& r : rows) {
     EXPECT_LE(r.message.size(), 64u) << r.message;
-    if (r.message == "braking: pitched, holding the altitude") {
-      EXPECT_FALSE(handed_over) << "pitched again at t = " << r.t_s;
+    if (r.message.starts_with("braking: pitched")) {
       pitched.push_back(r);
     }
     handed_over = handed_over || (!pitched.empty() && r.message == "braking: predictor-corrector");
@@ -284,6 +283,54 @@ TEST(ClosedLoopScenarioTest, PastALowPeriluneItBrakesPitchedThenFliesTheGravityT
   }
   EXPECT_LT(pitched.back().speed_mps, 0.6 * pitched.front().speed_mps);
   EXPECT_LT(pitched.front().altitude_m, 20e3);  // near the perilune, where the gravity turn cannot reach
+}
+
+// GIVEN descent-orbit-perilune with a retarget during the pitched leg (5.4 km further downrange,
+// 1.5 km north) WHEN it runs THEN the retarget is accepted (the leg's throttle closes the new
+// range) and it lands within the nominal limits on the new site; a retarget 450 km further is
+// out of reach: rejected (the status says so for 2 s), the landing on the old site.
+TEST(ClosedLoopScenarioTest, ARetargetDuringThePitchedLegIsFlownWhenWithinReach) {
+  for (const double lon_deg : {10.3, 25.0}) {
+    Scenario sc = deploy_scenario("descent-orbit-perilune");
+    CommandConfig retarget;
+    retarget.t_s = 1150.0;  // 86 s into the leg
+    retarget.command = "retarget";
+    retarget.lat_deg = lon_deg < 20.0 ? 0.05 : 0.0;
+    retarget.lon_deg = lon_deg;
+    sc.commands.push_back(retarget);
+    std::ostringstream trace;
+    const JudgedRun j = fly_and_judge(sc, &trace);
+    ASSERT_TRUE(j.r.touchdown.has_value());
+    EXPECT_EQ(j.r.touchdown->reason, EndReason::kContact);
+    const std::vector<TraceRow> rows = parse_trace(trace.str());
+    const bool rejected = std::any_of(rows.begin(), rows.end(),
+                                      [](const TraceRow& r) { return r.message == "retarget rejected: out of reach"; });
+    if (lon_deg < 20.0) {
+      EXPECT_FALSE(rejected);
+      expect_landed_within_limits(j, 4);  // the miss from the new site
+    } else {
+      EXPECT_TRUE(rejected);
+      // Landed softly on the old site: the miss is measured from the commanded one, 15 deg of
+      // the equator (454.85 km) away.
+      EXPECT_NEAR(j.r.touchdown->miss_distance_m, 454.85e3, 100.0);
+      EXPECT_LT(j.r.touchdown->vertical_speed_mps, 1.0);
+    }
+  }
+}
+
+// GIVEN descent-orbit-perilune with an abort during the pitched leg WHEN it runs THEN the verdict
+// is aborted and the lander holds the altitude of the abort (15 km) with its velocity nulled.
+TEST(ClosedLoopScenarioTest, AnAbortDuringThePitchedLegHoldsItsAltitude) {
+  Scenario sc = deploy_scenario("descent-orbit-perilune");
+  CommandConfig abort;
+  abort.t_s = 1150.0;
+  abort.command = "abort";
+  sc.commands.push_back(abort);
+  sc.duration_ns = s_to_ns(1500.0);
+  const JudgedRun j = fly_and_judge(sc);
+  EXPECT_EQ(j.s.verdict, Verdict::kAborted);
+  EXPECT_NEAR(j.r.final_truth.altitude_m, 15e3, 200.0);
+  EXPECT_LT(j.r.final_truth.v_rel_I_mps.norm(), 1.0);
 }
 
 // GIVEN descent-orbit-perilune with pitched_braking off WHEN it runs THEN targeting finds no

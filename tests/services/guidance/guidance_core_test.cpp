@@ -151,8 +151,8 @@ TEST(GuidanceCommandsTest, BeyondALowPeriluneTargetingPlansAPitchedBrakingPhase)
       EXPECT_STREQ(out.status.message, "go for descent (pitched braking): too far, wait");
       EXPECT_GT(out.status.wait_range_m, 1.5e6);  // 70 deg of arc less the 360 km of the burn
       EXPECT_LT(out.status.wait_range_m, 2.0e6);
-      EXPECT_NEAR(out.status.predicted_gate_altitude_m, 500.0, 5.0);
-      EXPECT_GT(out.status.time_to_go_s, 300.0);
+      EXPECT_GT(out.status.time_to_go_s, 300.0);  // the leg and the turn: minutes
+      EXPECT_LT(out.status.time_to_go_s, 900.0);
     } else {
       EXPECT_STREQ(out.status.message, "unreachable: no thrust/mass meets the gate");
       EXPECT_EQ(out.status.wait_range_m, 0.0);

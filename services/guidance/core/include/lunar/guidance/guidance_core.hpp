@@ -151,10 +151,14 @@ class GuidanceCore {
   Command ignition_wait(const Frame& f) noexcept;
   void ignite(const Frame& f, double N) noexcept;
   Command braking(std::int64_t t_ns, const Frame& f) noexcept;
-  PitchedPlan pitched_plan(const Frame& f, double throttle) noexcept;
+  /// remember: keep its handover speed and thrust/mass (warm start, calibration point); a query
+  /// (retarget) does not.
+  PitchedPlan pitched_plan(const Frame& f, double throttle, bool remember) noexcept;
+  void calibrate_at_handover(const Frame& f, bool fit_tau) noexcept;
   double pitched_throttle_for(const Frame& f, const PitchedPlan& plan, double range_m, int* saturated) const noexcept;
-  void ignite_pitched(const Frame& f, const PitchedPlan& plan) noexcept;
+  void ignite_pitched(const Frame& f) noexcept;
   Command pitched_braking(std::int64_t t_ns, const Frame& f) noexcept;
+  Command pitched_thrust(const Frame& f) noexcept;
   Command terminal(const Frame& f) noexcept;
   Command abort_climb(const Frame& f) noexcept;
   Command open_loop(std::int64_t t_ns, const Frame& f) noexcept;
@@ -188,6 +192,10 @@ class GuidanceCore {
   double pitched_h_ref_m_ = 0.0;                 ///< the altitude it holds (that of its ignition)
   double pitched_v_star_mps_ = 0.0;              ///< the last plan's handover speed (warm start)
   double pitched_N_turn_mps2_ = 0.0;             ///< the last plan's gravity-turn thrust/mass
+  const char* notice_ = "";                      ///< an operator command's outcome for the status message
+  std::int64_t notice_until_ns_ = 0;             ///< shown until then
+  int pitched_failed_cycles_ = 0;                ///< consecutive cycles without a plan
+  bool pitched_calibrated_ = false;              ///< ignition wait: the predictor fitted at a handover
   bool gravity_turn_unreachable_ = false;        ///< ignition wait: the last targeting said so
   std::int64_t next_reachability_check_ns_ = 0;  ///< ignition wait: when to run it again
   std::int64_t now_ns_ = 0;

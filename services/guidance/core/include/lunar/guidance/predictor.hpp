@@ -75,15 +75,17 @@ class Predictor {
   /// N in [N_lo, N_hi] whose predicted gate altitude equals altitude_m (it grows with N).
   RangeSolution solve_altitude(const PredictorState& s, double altitude_m, double N_lo, double N_hi) const noexcept;
 
-  /// Pitched braking at altitude_m from v0 down to v1 (< v0) at thrust_N, starting at mass_kg,
-  /// with exhaust velocity c (Isp g0). Not ok where holding the altitude would take more than
-  /// kPitchedMaxUpFraction of the thrust/mass.
+  /// Pitched braking at altitude_m (>= 0) from v0 down to v1 (<= v0; equal: an empty leg) at
+  /// thrust_N, starting at mass_kg, with exhaust velocity c (Isp g0). Not ok where holding the
+  /// altitude would take more than kPitchedMaxUpFraction of the thrust/mass.
   PitchedLeg pitched_leg(double altitude_m, double v0_mps, double v1_mps, double thrust_N, double mass_kg,
                          double exhaust_mps) const noexcept;
   /// The highest speed, at most v_max, from which a gravity turn at N starting horizontal at
   /// altitude_m still reaches the gate at gate_altitude_m: where a pitched braking phase hands
-  /// over. NaN if not even a start at the gate speed does (N too small for the altitude).
-  /// hint_mps: a guess (the last answer), 0 if none.
+  /// over (v_max itself if the turn reaches from there). NaN if even a start just above the gate
+  /// speed (1.05 u_gate + 1 m/s) ends below the gate altitude (the start is below it, or N is
+  /// too small), or if v_max is not above that start. hint_mps: a guess (the last answer), 0 if
+  /// none.
   double handover_speed(double altitude_m, double N_mps2, double gate_altitude_m, double v_max_mps,
                         double hint_mps = 0.0) const noexcept;
 
