@@ -33,6 +33,15 @@ NavConfig nav_config(const Scenario& sc) {
   return n;
 }
 
+/// A horizontal start at altitude_m and speed_mps: where a pitched leg hands over.
+PredictorState level_start(double altitude_m, double speed_mps) {
+  PredictorState s;
+  s.altitude_m = altitude_m;
+  s.speed_mps = speed_mps;
+  s.alpha_rad = 0.5 * std::numbers::pi;
+  return s;
+}
+
 Predictor make_predictor(const Scenario& sc) {
   const MoonConfig& m = sc.moon;
   const double g = m.paper_mode ? m.paper_g_mps2 : m.mu_m3ps2 / (m.radius_m * m.radius_m);
@@ -100,6 +109,7 @@ struct GuidanceCore::Frame {
   // relative to the rotating surface, Coriolis (2 w v, about 0.5 % of g in orbit) would bias them.
   Vec3 v_I_hat;
   double speed_I = 0.0;
+  double speed_h_I = 0.0;  ///< its horizontal part
   double alpha_I = 0.0;
   double psi_I = 0.0;
 };
@@ -350,7 +360,7 @@ Command GuidanceCore::ignition_wait(const Frame& f) noexcept {
     // Only where a gravity turn at the design thrust/mass cannot reach the gate from here (too low
     // for the speed): unreachable for the other reasons (the turn ends above the gate even at the
     // lowest thrust, no solution within tolerance) stays unreachable.
-    pitched = plan.ok && plan.v_handover_mps < f.speed_I * std::sin(f.alpha_I);
+    pitched = plan.ok && plan.v_handover_mps < f.speed_h_I;
     const double tol = f.speed * dt;
     if (pitched) {
       r.verdict = plan.path_m < f.range - tol   ? descent::TargetingVerdict::kWait
@@ -401,7 +411,7 @@ GuidanceCore::PitchedPlan GuidanceCore::pitched_plan(const Frame& f, double thro
   const auto& g = cfg_.scenario.guidance;
   const double c = veh.isp_s * kG0_mps2;
   const double thrust_N = throttle * veh.max_thrust_N;
-  const double v0 = f.speed_I * std::sin(f.alpha_I);  // the horizontal inertial speed
+  const double v0 = f.speed_h_I;
   const auto design_N = [&](const PitchedLeg& leg) {
     return g.throttle_margin * veh.throttle_max * veh.max_thrust_N / leg.mass_kg;
   };
@@ -444,11 +454,7 @@ GuidanceCore::PitchedPlan GuidanceCore::pitched_plan(const Frame& f, double thro
   }
   plan.N_turn_mps2 = design_N(plan.leg);
   plan.v_handover_mps = v_star;
-  PredictorState s;
-  s.altitude_m = f.altitude;
-  s.speed_mps = v_star;
-  s.alpha_rad = 0.5 * std::numbers::pi;
-  plan.turn = predictor_.predict(s, plan.N_turn_mps2);
+  plan.turn = predictor_.predict(level_start(f.altitude, v_star), plan.N_turn_mps2);
   plan.ok = plan.turn.ok;
   plan.path_m = plan.leg.path_m + plan.turn.path_m;
   plan.t_go_s = plan.leg.t_s + plan.turn.t_go_s;
@@ -460,11 +466,7 @@ GuidanceCore::PitchedPlan GuidanceCore::pitched_plan(const Frame& f, double thro
 }
 
 void GuidanceCore::calibrate_at_handover(const Frame& f, bool fit_tau) noexcept {
-  PredictorState s;
-  s.altitude_m = f.altitude;
-  s.speed_mps = pitched_v_star_mps_;
-  s.alpha_rad = 0.5 * std::numbers::pi;
-  predictor_.calibrate(s, pitched_N_turn_mps2_, fit_tau);
+  predictor_.calibrate(level_start(f.altitude, pitched_v_star_mps_), pitched_N_turn_mps2_, fit_tau);
   last_calibration_ns_ = now_ns_;
 }
 
@@ -474,7 +476,7 @@ double GuidanceCore::pitched_throttle_for(const Frame& f, const PitchedPlan& pla
   // toward the site (the path falls as the throttle grows). Bisection to 1e-4 of full thrust.
   const auto& veh = cfg_.scenario.vehicle;
   const double c = veh.isp_s * kG0_mps2;
-  const double v0 = f.speed_I * std::sin(f.alpha_I);
+  const double v0 = f.speed_h_I;
   const double cos_psi = std::max(std::cos(f.psi_I), 0.1);
   const auto excess = [&](double k) {
     const PitchedLeg leg =
@@ -513,7 +515,7 @@ Command GuidanceCore::pitched_braking(std::int64_t t_ns, const Frame& f) noexcep
     calibrate_at_handover(f, false);  // where the last cycle's plan hands over
   }
   const PitchedPlan plan = pitched_plan(f, pitched_throttle_, true);
-  const double v_h = f.speed_I * std::sin(f.alpha_I);
+  const double v_h = f.speed_h_I;
   pitched_failed_cycles_ = plan.ok ? 0 : pitched_failed_cycles_ + 1;
   const bool no_plan = pitched_failed_cycles_ * ns_to_s(cfg_.scenario.rates.guidance_period_ns) >= 1.0;
   if ((plan.ok && plan.v_handover_mps >= v_h) || no_plan) {
@@ -521,9 +523,7 @@ Command GuidanceCore::pitched_braking(std::int64_t t_ns, const Frame& f) noexcep
     // has held for a second (the engine cannot hold the altitude with 90 % of its thrust, or the
     // propellant would not last): the gravity turn with its altitude priority is the best left.
     pitched_ = false;
-    N_cmd_ = plan.ok ? std::min(plan.N_turn_mps2, f.a_max) : f.a_max;
-    predictor_.calibrate(predictor_state(f), N_cmd_, true);
-    last_calibration_ns_ = t_ns;
+    ignite(f, plan.ok ? std::min(plan.N_turn_mps2, f.a_max) : f.a_max);
     return braking(t_ns, f);
   }
   if (!plan.ok) {
@@ -545,7 +545,7 @@ Command GuidanceCore::pitched_braking(std::int64_t t_ns, const Frame& f) noexcep
 Command GuidanceCore::pitched_thrust(const Frame& f) noexcept {
   const auto& g = cfg_.scenario.guidance;
   const auto& veh = cfg_.scenario.vehicle;
-  const double v_h = f.speed_I * std::sin(f.alpha_I);
+  const double v_h = f.speed_h_I;
   // Thrust: the vertical part holds the altitude (gravity less the centrifugal term, plus a
   // second-order loop on the altitude), the lateral part turns the heading onto the site as in the
   // gravity turn, the rest brakes against the horizontal velocity.
@@ -616,9 +616,8 @@ Command GuidanceCore::braking(std::int64_t t_ns, const Frame& f) noexcept {
   // (path sin psi) is reported; a pure zero-effort-miss law (3 c / t_go^2) is too weak here because
   // the braking thrust, against the whole velocity, brakes the lateral velocity it creates.
   double a_lat = 0.0;
-  const double v_h_I = f.speed_I * std::sin(f.alpha_I);
   if (p.ok && t_go_s_ > 1.0) {
-    a_lat = -4.0 * v_h_I * std::sin(f.psi_I) / t_go_s_;
+    a_lat = -4.0 * f.speed_h_I * std::sin(f.psi_I) / t_go_s_;
   }
   const double a_lat_max = N_cmd_ * std::tan(g.max_crossrange_tilt_deg * kDegToRad);
   a_lat = std::clamp(a_lat, -a_lat_max, a_lat_max);
@@ -913,6 +912,7 @@ Outputs GuidanceCore::step(std::int64_t t_ns, const Inputs& in) noexcept {
   const double v_down_I = -nav_.v_I_mps().dot(f.up);
   f.alpha_I = f.speed_I > 1e-9 ? std::acos(std::clamp(v_down_I / f.speed_I, -1.0, 1.0)) : 0.0;
   const Vec3 v_h_I = nav_.v_I_mps() + v_down_I * f.up;
+  f.speed_h_I = v_h_I.norm();
   f.psi_I = std::atan2(v_h_I.dot(f.normal), v_h_I.dot(f.toward));
 
   now_ns_ = t_ns;

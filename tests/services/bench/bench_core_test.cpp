@@ -177,6 +177,17 @@ Scenario deploy_scenario(const std::string& name) {
   return load_scenario(std::string(LUNAR_SOURCE_DIR) + "/deploy/scenarios/" + name + ".yaml");
 }
 
+/// The scenario with one more operator command on its timeline.
+Scenario with_command(Scenario sc, double t_s, const char* command, double lat_deg = 0.0, double lon_deg = 0.0) {
+  CommandConfig c;
+  c.t_s = t_s;
+  c.command = command;
+  c.lat_deg = lat_deg;
+  c.lon_deg = lon_deg;
+  sc.commands.push_back(c);
+  return sc;
+}
+
 /// Landed on contact with every limit met, and `limits` of them stated.
 void expect_landed_within_limits(const JudgedRun& j, std::size_t limits) {
   ASSERT_TRUE(j.r.touchdown.has_value());
@@ -291,13 +302,9 @@ TEST(ClosedLoopScenarioTest, PastALowPeriluneItBrakesPitchedThenFliesTheGravityT
 // out of reach: rejected (the status says so for 2 s), the landing on the old site.
 TEST(ClosedLoopScenarioTest, ARetargetDuringThePitchedLegIsFlownWhenWithinReach) {
   for (const double lon_deg : {10.3, 25.0}) {
-    Scenario sc = deploy_scenario("descent-orbit-perilune");
-    CommandConfig retarget;
-    retarget.t_s = 1150.0;  // 86 s into the leg
-    retarget.command = "retarget";
-    retarget.lat_deg = lon_deg < 20.0 ? 0.05 : 0.0;
-    retarget.lon_deg = lon_deg;
-    sc.commands.push_back(retarget);
+    // 86 s into the leg.
+    const Scenario sc = with_command(deploy_scenario("descent-orbit-perilune"), 1150.0, "retarget",
+                                     lon_deg < 20.0 ? 0.05 : 0.0, lon_deg);
     std::ostringstream trace;
     const JudgedRun j = fly_and_judge(sc, &trace);
     ASSERT_TRUE(j.r.touchdown.has_value());
@@ -321,11 +328,7 @@ TEST(ClosedLoopScenarioTest, ARetargetDuringThePitchedLegIsFlownWhenWithinReach)
 // GIVEN descent-orbit-perilune with an abort during the pitched leg WHEN it runs THEN the verdict
 // is aborted and the lander holds the altitude of the abort (15 km) with its velocity nulled.
 TEST(ClosedLoopScenarioTest, AnAbortDuringThePitchedLegHoldsItsAltitude) {
-  Scenario sc = deploy_scenario("descent-orbit-perilune");
-  CommandConfig abort;
-  abort.t_s = 1150.0;
-  abort.command = "abort";
-  sc.commands.push_back(abort);
+  Scenario sc = with_command(deploy_scenario("descent-orbit-perilune"), 1150.0, "abort");
   sc.duration_ns = s_to_ns(1500.0);
   const JudgedRun j = fly_and_judge(sc);
   EXPECT_EQ(j.s.verdict, Verdict::kAborted);
@@ -354,11 +357,7 @@ TEST(ClosedLoopScenarioTest, WithoutPitchedBrakingThatSiteIsUnreachable) {
 // GIVEN the nominal scenario with the abort command on its timeline during braking WHEN it runs
 // THEN the verdict is aborted (not landed), the run does not touch down at speed.
 TEST(ClosedLoopScenarioTest, AbortDuringBrakingIsReportedAsAborted) {
-  Scenario sc = deploy_scenario("nominal");
-  CommandConfig abort;
-  abort.t_s = 700.0;
-  abort.command = "abort";
-  sc.commands.push_back(abort);
+  Scenario sc = with_command(deploy_scenario("nominal"), 700.0, "abort");
   sc.duration_ns = s_to_ns(900.0);
   const JudgedRun j = fly_and_judge(sc);
   EXPECT_EQ(j.s.verdict, Verdict::kAborted);
