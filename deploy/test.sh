@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Builds the CI configuration (ASan + UBSan, warnings as errors) and runs the whole CTest suite:
-# unit, integration and hil tests. Exits non-zero on any failure.
+# Builds the CI configuration (ASan + UBSan, warnings as errors) and the release services the hil
+# tests fly in their VM, and runs the whole CTest suite: unit, integration and hil tests. Exits
+# non-zero on any failure.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ./deploy/setup.sh
@@ -10,6 +11,10 @@ cd "$(dirname "$0")/.."
 start=$(date +%s)
 cmake --preset ci > /dev/null
 cmake --build --preset ci
+# The release build of the services the hil tests fly in the VM (LUNAR_HIL_BIN_DIR of the ci preset;
+# the hil.release_build test checks it is current).
+cmake --preset hil > /dev/null
+cmake --build --preset hil
 built=$(date +%s)
 ctest --preset ci -j2 "$@"
 echo "deploy/test.sh: build $((built - start)) s, tests $(( $(date +%s) - built )) s"

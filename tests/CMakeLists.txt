@@ -157,17 +157,34 @@ lunar_add_vm_test(NAME hil.vm_selftest VM_TIMEOUT 180
 lunar_add_test(NAME can_loop_test LABEL unit SOURCES hil/can_loop_test.cpp
   LIBS lunar_bench_core lunar_bridge_core lunar_board_firmware)
 # The terminal descent over CAN in the VM (bridge + board emulator on vcan, fault gateway and cangw
-# corruption between), against the same scenario flown on DDS only, here on the host.
+# corruption between; then over CAN FD), against the same scenario flown on DDS only, here on the
+# host. The flights use LUNAR_HIL_BIN_DIR's binaries when it is set (the ci preset: the release
+# build of the `hil` preset, brought up to date by hil.release_build first): under TCG a
+# sanitizer build flies about 5x slower, and the hil label must stay within 5 minutes.
+set(LUNAR_HIL_BIN_DIR "" CACHE PATH "release binaries for the hil tests' flights (empty: this build's)")
 set(hil_ref ${CMAKE_CURRENT_BINARY_DIR}/hil/can-reference)
+if(LUNAR_HIL_BIN_DIR)
+  set(hil_bin ${LUNAR_HIL_BIN_DIR})
+  add_test(NAME hil.release_build COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/hil/release_build.sh ${LUNAR_SOURCE_DIR}
+                                          ${LUNAR_HIL_BIN_DIR})
+  set_tests_properties(hil.release_build PROPERTIES LABELS hil FIXTURES_SETUP hil_bin TIMEOUT 1800)
+else()
+  set(hil_bin $<TARGET_FILE_DIR:lunar-bench>)
+endif()
 add_test(NAME hil.can_reference
-  COMMAND $<TARGET_FILE:lunar-bench> run ${CMAKE_CURRENT_SOURCE_DIR}/hil/scenarios/terminal.yaml --quiet --domain 11
+  COMMAND ${hil_bin}/lunar-bench run ${CMAKE_CURRENT_SOURCE_DIR}/hil/scenarios/terminal.yaml --quiet --domain 11
           --out ${hil_ref} --json ${hil_ref}/summary-ref.json)
 set_tests_properties(hil.can_reference PROPERTIES LABELS hil FIXTURES_SETUP hil_can_ref RESOURCE_LOCK dds_shm
                      TIMEOUT 300 ENVIRONMENT "${LUNAR_TEST_ENV}")
-lunar_add_vm_test(NAME hil.can_flight VM_TIMEOUT 1200
+lunar_add_vm_test(NAME hil.can_flight VM_TIMEOUT 900
                   JOBS ${CMAKE_CURRENT_SOURCE_DIR}/hil/can_flight_job.sh ${CMAKE_CURRENT_SOURCE_DIR}/hil/can_faults_job.sh
-                  ENV LUNAR_BIN_DIR=$<TARGET_FILE_DIR:lunar-bench> LUNAR_HIL_REF=${hil_ref}/summary-ref.json)
+                       ${CMAKE_CURRENT_SOURCE_DIR}/hil/can_fd_flight_job.sh
+                  ENV LUNAR_BIN_DIR=${hil_bin} LUNAR_HIL_REF=${hil_ref}/summary-ref.json)
 set_tests_properties(hil.can_flight PROPERTIES FIXTURES_REQUIRED hil_can_ref)
+if(LUNAR_HIL_BIN_DIR)
+  set_tests_properties(hil.can_reference PROPERTIES FIXTURES_REQUIRED hil_bin)
+  set_tests_properties(hil.can_flight PROPERTIES FIXTURES_REQUIRED "hil_bin;hil_can_ref")
+endif()
 
 if(LUNAR_BUILD_BENCH)
   add_subdirectory(bench)

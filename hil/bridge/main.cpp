@@ -17,7 +17,7 @@ int main(int argc, char** argv) {
   app.add_option("--flight", o.service.flight_file, "the board's flight configuration (its rates)")
       ->required()
       ->check(CLI::ExistingFile);
-  app.add_flag("--fd", o.fd, "open the socket for CAN FD frames");
+  app.add_flag("--fd", o.fd, "the CAN FD variant of the message set (hil/dbc/lunar_hil_fd.dbc; needs an FD interface)");
   app.add_option("--domain", o.service.domain_id, "DDS domain id (default $LUNAR_DOMAIN or 0)")->check(CLI::Range(0, 232));
   app.add_option("--profiles", o.service.profiles_file, "Fast DDS XML profiles (default $LUNAR_DDS_PROFILES)");
   app.add_option("--out", o.service.out_dir, "output directory of the run (the candump log goes there)");
@@ -31,6 +31,8 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1.0, 60000.0));
   app.add_option("--bitrate", o.bitrate, "nominal bit rate of the bus for the bus-load figure [bit/s]")
       ->check(CLI::Range(10000.0, 8000000.0));
+  app.add_option("--data-bitrate", o.data_bitrate, "with --fd: the data-phase bit rate for the bus-load figure [bit/s]")
+      ->check(CLI::Range(10000.0, 16000000.0));
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

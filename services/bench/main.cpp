@@ -50,6 +50,8 @@ int main(int argc, char** argv) {
                   "interface IFACE behind lunar-can-bridge)");
   auto* emu = run->add_flag("--board-emu", opts.board_emu, "with --guidance can:IFACE: start lunar-board-emu as the board");
   run->add_option("--board-can", opts.board_can, "the board emulator's CAN interface (default: the bridge's)")->needs(emu);
+  run->add_flag("--can-fd", opts.can_fd,
+                "with --guidance can:IFACE: the CAN FD variant of the message set (bridge and board emulator)");
   run->add_option("--lockstep-timeout-s", opts.lockstep_timeout_s,
                   "lockstep: the plant's wait for a step's answers before the run is called stalled (default 15 s)")
       ->check(CLI::Range(0.1, 3600.0));
@@ -66,6 +68,9 @@ int main(int argc, char** argv) {
     const std::string can = lunar::bench::guidance_can_interface(opts);
     if (opts.board_emu && can.empty()) {
       throw lunar::ConfigError("--board-emu: needs --guidance can:IFACE");
+    }
+    if (opts.can_fd && can.empty()) {
+      throw lunar::ConfigError("--can-fd: needs --guidance can:IFACE");
     }
     if (!can.empty() && opts.inprocess) {
       throw lunar::ConfigError("--inprocess: flies the cores without processes; it takes no --guidance " +

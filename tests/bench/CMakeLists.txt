@@ -10,3 +10,6 @@ target_link_libraries(bench_guidance PRIVATE lunar_bench_core nlohmann_json::nlo
 # The CAN codec: frames/s through E2E check + decode + encode on the bus's mix (branch hil-codec).
 add_executable(bench_can_codec bench_can_codec.cpp)
 target_link_libraries(bench_can_codec PRIVATE lunar::can_codec nlohmann_json::nlohmann_json lunar_warnings)
+# The bridge's SocketCAN receive path: the highest sustained frame rate without loss (run in the VM).
+add_executable(bench_can_rate bench_can_rate.cpp)
+target_link_libraries(bench_can_rate PRIVATE lunar::can_bus CLI11::CLI11 nlohmann_json::nlohmann_json lunar_warnings)

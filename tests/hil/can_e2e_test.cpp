@@ -208,6 +208,119 @@ TEST(E2eReceiverTest, EverySingleBitFlipOfEveryMessageIsACrcError) {
   EXPECT_GT(id_flips_known, 0u);
 }
 
+// ----- The CAN FD variant ------------------------------------------------------------------------
+
+TEST(E2eFdTest, TheFdFrameCarriesTheClassicBytesOneByteUpUnderACrc16) {
+  // GIVEN a protected classic frame WHEN it is put in the FD layout THEN a 12-byte FD frame with
+  // the bit-rate switch, classic bytes 1..7 in bytes 2..8, bytes 9..11 zero, and in bytes 0..1
+  // (low byte first) the CRC-16/CCITT-FALSE of the data id (low byte first) and bytes 2..11,
+  // computed here byte string by byte string; back to classic it is the same frame again.
+  const MsgId id = MsgId::kVelocimeterXY;
+  const CanFrame c = frame(id, 6, 0x5);
+  CanFrame fd;
+  fd_frame_of(id, c, fd);
+  EXPECT_EQ(fd.id, c.id);
+  EXPECT_EQ(fd.len, kFdFrameBytes);
+  EXPECT_EQ(fd.flags, CanFrame::kFd | CanFrame::kBrs);
+  EXPECT_EQ(check_frame(fd), FrameCheck::kValid);
+  for (std::size_t i = 1; i < 8; ++i) {
+    EXPECT_EQ(fd.data[i + 1], c.data[i]) << "byte " << i;
+  }
+  for (std::size_t i = kFdReservedFrom; i < kFdFrameBytes; ++i) {
+    EXPECT_EQ(fd.data[i], 0) << "reserved byte " << i;
+  }
+  const std::uint16_t did = data_id(id);
+  std::uint8_t bytes[12] = {static_cast<std::uint8_t>(did & 0xFF), static_cast<std::uint8_t>(did >> 8)};
+  for (std::size_t i = 2; i < 12; ++i) {
+    bytes[i] = fd.data[i];
+  }
+  const std::uint16_t crc = crc16_ccitt_false(bytes, sizeof bytes);
+  EXPECT_EQ(fd.data[0], crc & 0xFF);
+  EXPECT_EQ(fd.data[1], crc >> 8);
+  CanFrame back;
+  classic_frame_of(id, fd, back);
+  EXPECT_EQ(back, c);
+  // e2e_protect with the wire format gives the same frame from the unprotected one.
+  CanFrame raw = c;
+  raw.data[0] = 0;
+  raw.data[1] &= 0xF0;
+  e2e_protect(WireFormat::kFd, id, 6, raw);
+  EXPECT_EQ(raw, fd);
+}
+
+TEST(E2eFdTest, AnFdReceiverClassifiesAsTheClassicOneAndTakesOnlyFdFrames) {
+  // GIVEN receivers of each format WHEN each sees the other's frames THEN kWrongLength; the FD
+  // receiver counts its sequence as the classic one does (0 1 1 3: ok ok repeated some-lost) and
+  // hands out the classic frame the FD frame carries.
+  const MsgId m = MsgId::kThrustCommand;
+  E2eReceiver fd_rx(3, WireFormat::kFd);
+  E2eReceiver classic_rx(3, WireFormat::kClassic);
+  EXPECT_EQ(fd_rx.format(), WireFormat::kFd);
+  const auto fd_of = [m](std::uint8_t counter) {
+    CanFrame f;
+    fd_frame_of(m, frame(m, counter), f);
+    return f;
+  };
+  EXPECT_EQ(fd_rx.check(frame(m, 0), 0), E2eResult::kWrongLength);
+  EXPECT_EQ(classic_rx.check(fd_of(0), 0), E2eResult::kWrongLength);
+  CanFrame short_fd = fd_of(0);
+  short_fd.len = 8;
+  EXPECT_EQ(fd_rx.check(short_fd, 0), E2eResult::kWrongLength);
+  CanFrame c;
+  EXPECT_EQ(fd_rx.receive(fd_of(0), 1, c), E2eResult::kOk);
+  EXPECT_EQ(c, frame(m, 0));
+  EXPECT_EQ(fd_rx.receive(fd_of(1), 2, c), E2eResult::kOk);
+  EXPECT_EQ(fd_rx.receive(fd_of(1), 3, c), E2eResult::kRepeated);
+  EXPECT_EQ(fd_rx.receive(fd_of(3), 4, c), E2eResult::kOkSomeLost);
+  const E2eCounters& k = fd_rx.counters(m);
+  EXPECT_EQ(k.ok, 2u);
+  EXPECT_EQ(k.repeated, 1u);
+  EXPECT_EQ(k.ok_some_lost, 1u);
+  EXPECT_EQ(k.lost, 1u);
+  EXPECT_EQ(k.wrong_length, 2u);
+  EXPECT_EQ(classic_rx.counters(m).wrong_length, 1u);
+}
+
+TEST(E2eFdTest, EverySingleBitFlipOfEveryFdMessageIsACrcError) {
+  // GIVEN the FD frame of each message WHEN any one of its 96 data bits is flipped (the reserved
+  // bytes included) THEN kCrcError, every time.
+  std::mt19937_64 rng(96);
+  E2eReceiver rx(3, WireFormat::kFd);
+  std::uint64_t flips = 0;
+  test::for_each_message_type([&](auto proto, MsgId id) {
+    using M = decltype(proto);
+    CanFrame c;
+    ASSERT_EQ(encode(test::random_message<M>(rng), 0, c), CodecStatus::kOk);
+    e2e_protect(WireFormat::kFd, id, 7, c);
+    E2eReceiver fresh(3, WireFormat::kFd);
+    ASSERT_EQ(fresh.check(c, 0), E2eResult::kOk) << message_name(id);
+    for (int bit = 0; bit < 8 * kFdFrameBytes; ++bit) {
+      CanFrame f = c;
+      f.data[static_cast<std::size_t>(bit / 8)] ^= static_cast<std::uint8_t>(1u << (bit % 8));
+      EXPECT_EQ(rx.check(f, 0), E2eResult::kCrcError) << message_name(id) << " bit " << bit;
+      ++flips;
+    }
+  });
+  EXPECT_EQ(flips, 96u * kMessageCount);
+  EXPECT_EQ(rx.total().crc_error, flips);
+}
+
+TEST(CanFrameWireTimeTest, ClassicAndFdFramesAtTheirBitRates) {
+  // GIVEN an 8-byte classic frame and a 12-byte FD frame WHEN timed at 1 Mbit/s (FD data 5 Mbit/s)
+  // THEN 135 us (64 + 44 + 24 stuff + 3 bits) and 34 bits at 1 Mbit/s + 153 bits at 5 Mbit/s
+  // (5 + 96 + 25 stuff + 4 + 17 + 6 fixed stuff): 64.6 us; without BRS all 187 at 1 Mbit/s.
+  CanFrame c;
+  c.len = 8;
+  EXPECT_DOUBLE_EQ(frame_wire_time_s(c, 1e6, 5e6), 135e-6);
+  CanFrame fd;
+  fd.len = 12;
+  fd.flags = CanFrame::kFd | CanFrame::kBrs;
+  EXPECT_NEAR(frame_wire_time_s(fd, 1e6, 5e6), 34e-6 + 153e-6 / 5.0, 1e-12);
+  fd.flags = CanFrame::kFd;
+  EXPECT_NEAR(frame_wire_time_s(fd, 1e6, 5e6), 187e-6, 1e-12);
+  EXPECT_STREQ(wire_format_name(WireFormat::kFd), "CAN FD");
+}
+
 TEST(E2eReceiverTest, ResultNames) {
   EXPECT_STREQ(e2e_result_name(E2eResult::kOk), "ok");
   EXPECT_STREQ(e2e_result_name(E2eResult::kCrcError), "CRC error");

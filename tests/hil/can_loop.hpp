@@ -7,10 +7,13 @@
 
 #include <cstdint>
 #include <functional>
+#include <utility>
+#include <vector>
 
 #include "lunar/bench/inprocess.hpp"
 #include "lunar/board/board_firmware.hpp"
 #include "lunar/bridge/bridge_core.hpp"
+#include "lunar/hil/signals.hpp"
 
 namespace lunar::hil::test {
 
@@ -20,12 +23,18 @@ class CanLoop final : public bench::FlightComputer {
   /// to_board: the direction. Called for every frame.
   using Fault = std::function<bool(CanFrame& f, bool to_board, std::int64_t t_sim_ns)>;
 
-  explicit CanLoop(const guidance::Config& flight, bool lockstep = true)
-      : bridge_(config(flight, lockstep)), board_(flight) {
+  explicit CanLoop(const guidance::Config& flight, bool lockstep = true, WireFormat wire = WireFormat::kClassic)
+      : bridge_(config(flight, lockstep, wire)), board_(flight, wire), wire_(wire) {
     board_.reset(now_ns_);
     exchange();
   }
   void set_fault(Fault f) { fault_ = std::move(f); }
+  /// Decides whether a frame is held back, as by a controller that is bus-off or a receive
+  /// thread that stalled: held frames cross in one burst, in order, just before the first frame
+  /// of their direction that is not held; a board frame keeps the receive time it had when held
+  /// (it waited in the bridge's socket). Called after the fault, for the frames it let through.
+  using Hold = std::function<bool(const CanFrame& f, bool to_board, std::int64_t t_sim_ns)>;
+  void set_hold(Hold h) { hold_ = std::move(h); }
 
   void handover(const guidance::Handover& h) override {
     bridge_.on_handover(h, now_ns_);
@@ -81,12 +90,19 @@ class CanLoop final : public bench::FlightComputer {
   const board::BoardFirmware& board() const { return board_; }
   /// Cycles for which no output came back at all.
   std::uint64_t missed() const { return missed_; }
+  /// Held board frames that were older than the bridge's frame lifetime when let through.
+  std::uint64_t released_past_lifetime() const { return released_past_lifetime_; }
+  /// Every frame either side sent was a frame of the wire format (8-byte classic or 12-byte FD).
+  bool all_frames_of_the_wire_format() const { return wire_ok_; }
 
  private:
-  static bridge::BridgeConfig config(const guidance::Config& flight, bool lockstep) {
+  static bridge::BridgeConfig config(const guidance::Config& flight, bool lockstep, WireFormat wire) {
     bridge::BridgeConfig c;
     c.rates = flight.rates;
     c.lockstep = lockstep;
+    c.wire = wire;
+    c.frame_lifetime_ns = kFrameLifetime_ns;
+    c.cycle_timeout_ns = kCycleTimeout_ns;
     return c;
   }
   static guidance::Outputs outputs(const bridge::BoardCycle& c) {
@@ -98,6 +114,10 @@ class CanLoop final : public bench::FlightComputer {
     o.status = c.status;
     return o;
   }
+  bool is_wire_frame(const CanFrame& f) const {
+    return wire_ == WireFormat::kFd ? f.fd() && f.len == kFdFrameBytes && (f.flags & CanFrame::kBrs) != 0
+                                    : !f.fd() && f.len == kFrameBytes;
+  }
   /// One round: both sides tick, every queued frame crosses; the "wall" clock moves 0.1 ms.
   void exchange() {
     for (int i = 0; i < 50; ++i) {
@@ -108,15 +128,36 @@ class CanLoop final : public bench::FlightComputer {
       CanFrame f;
       while (bridge_.pop_tx(f)) {
         moved = true;
-        if (!fault_ || fault_(f, true, t_sim_ns_)) {
-          board_.on_frame(f, now_ns_);
+        wire_ok_ = wire_ok_ && is_wire_frame(f);
+        if (fault_ && !fault_(f, true, t_sim_ns_)) {
+          continue;
         }
+        if (hold_ && hold_(f, true, t_sim_ns_)) {
+          held_to_board_.push_back(f);
+          continue;
+        }
+        for (const CanFrame& h : held_to_board_) {
+          board_.on_frame(h, now_ns_);
+        }
+        held_to_board_.clear();
+        board_.on_frame(f, now_ns_);
       }
       while (board_.pop_tx(f)) {
         moved = true;
-        if (!fault_ || fault_(f, false, t_sim_ns_)) {
-          bridge_.on_frame(f, now_ns_, now_ns_);
+        wire_ok_ = wire_ok_ && is_wire_frame(f);
+        if (fault_ && !fault_(f, false, t_sim_ns_)) {
+          continue;
         }
+        if (hold_ && hold_(f, false, t_sim_ns_)) {
+          held_to_bridge_.push_back({f, now_ns_});
+          continue;
+        }
+        for (const auto& [h, rx_ns] : held_to_bridge_) {
+          released_past_lifetime_ += now_ns_ - rx_ns > kFrameLifetime_ns ? 1 : 0;
+          bridge_.on_frame(h, rx_ns, now_ns_);
+        }
+        held_to_bridge_.clear();
+        bridge_.on_frame(f, now_ns_, now_ns_);
       }
       if (!moved) {
         return;
@@ -124,9 +165,19 @@ class CanLoop final : public bench::FlightComputer {
     }
   }
 
+  /// The bridge's real-time limits (lunar-can-bridge --realtime), in lockstep too.
+  static constexpr std::int64_t kFrameLifetime_ns = 100'000'000;
+  static constexpr std::int64_t kCycleTimeout_ns = 500'000'000;
+
   bridge::BridgeCore bridge_;
   board::BoardFirmware board_;
+  std::uint64_t released_past_lifetime_ = 0;
+  WireFormat wire_;
+  bool wire_ok_ = true;
   Fault fault_;
+  Hold hold_;
+  std::vector<CanFrame> held_to_board_;
+  std::vector<std::pair<CanFrame, std::int64_t>> held_to_bridge_;
   std::int64_t now_ns_ = 1'700'000'000'000'000'000;
   std::int64_t t_sim_ns_ = 0;
   bool started_ = false;

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <memory>
 #include <string>
 
 #include "can_loop.hpp"
@@ -34,11 +35,11 @@ constexpr double kSpeedBound_mps = 0.05;
 constexpr double kMissBound_m = 5.0;
 constexpr double kPropellantBound_kg = 1.0;
 
-void expect_same_landing(const std::string& name) {
+void expect_same_landing(const std::string& name, WireFormat wire = WireFormat::kClassic) {
   const Scenario sc = scenario(name);
   const guidance::Config flight = bench::load_flight_for(sc);
   const bench::InprocessResult direct = bench::run_inprocess(sc, flight);
-  CanLoop can(flight);
+  CanLoop can(flight, true, wire);
   const bench::InprocessResult over_can = bench::run_inprocess(sc, flight, can);
   ASSERT_TRUE(direct.touchdown && over_can.touchdown);
   print((name + " direct").c_str(), *direct.touchdown);
@@ -58,9 +59,17 @@ void expect_same_landing(const std::string& name) {
   EXPECT_EQ(can.bridge().counters().encode_errors, 0u);
   EXPECT_EQ(can.missed(), 0u);
   EXPECT_GT(can.board().counters().cycles, 40000u);
+  EXPECT_TRUE(can.all_frames_of_the_wire_format()) << wire_format_name(wire);
+  EXPECT_GT(b.ok, 0u);
+  EXPECT_GT(f.ok, 0u);
 }
 
 TEST(CanLoopTest, NominalLandsAsWithoutCanWithinTheQuantisationBound) { expect_same_landing("nominal"); }
+
+// The CAN FD variant carries the same signals: the same bound, every frame a 12-byte FD frame.
+TEST(CanLoopTest, NominalOverCanFdLandsAsWithoutCanWithinTheQuantisationBound) {
+  expect_same_landing("nominal", WireFormat::kFd);
+}
 
 TEST(CanLoopTest, Stim300LandsAsWithoutCanWithinTheQuantisationBound) { expect_same_landing("nominal-stim300"); }
 
@@ -127,6 +136,93 @@ TEST(CanLoopTest, LongImuLossPutsTheBoardInSafeMode) {
   const LossRun l = fly_with_imu_loss(2'000'000'000);  // 2 s: 400 samples
   EXPECT_EQ(l.dropped, 800u);
   EXPECT_TRUE(l.safe_mode_seen);
+}
+
+/// The terminal descent of the hil tests (1.5 km to touchdown, 80 s, every rate 25 Hz), with
+/// frames held back for the 100 ms of sim time from 30 s (3 guidance cycles) in one direction,
+/// then let through in a burst: what a bus-off and its recovery (restart-ms 100) do.
+struct HoldRun {
+  bench::InprocessResult r;
+  std::uint64_t held = 0;
+  std::uint64_t held_outputs = 0;  ///< of the held frames, the board's cycle outputs
+  std::uint64_t held_syncs = 0;    ///< of the held frames, CycleSyncs
+};
+constexpr std::int64_t kHoldFrom_ns = 30'000'000'000;
+constexpr std::int64_t kHoldFor_ns = 100'000'000;
+constexpr std::uint64_t kHeldCycles = 3;  // 30.00, 30.04, 30.08 s
+
+bool is_cycle_output(std::uint32_t id) {
+  return id == static_cast<std::uint32_t>(MsgId::kThrustCommand) ||
+         id == static_cast<std::uint32_t>(MsgId::kThrustDirection) || (id >= 0x110 && id <= 0x125);
+}
+
+HoldRun fly_terminal_with_hold(bool to_board_held, CanLoop*& loop_out) {
+  const Scenario sc = load_scenario(std::string(LUNAR_SOURCE_DIR) + "/tests/hil/scenarios/terminal.yaml");
+  const guidance::Config flight = bench::load_flight_for(sc);
+  static std::unique_ptr<CanLoop> keep;
+  keep = std::make_unique<CanLoop>(flight);
+  CanLoop& can = *keep;
+  loop_out = &can;
+  HoldRun out;
+  can.set_hold([&](const CanFrame& f, bool to_board, std::int64_t t_ns) {
+    const bool hold = to_board == to_board_held && t_ns >= kHoldFrom_ns && t_ns < kHoldFrom_ns + kHoldFor_ns;
+    if (hold) {
+      ++out.held;
+      out.held_outputs += is_cycle_output(f.id) ? 1 : 0;
+      out.held_syncs += f.id == static_cast<std::uint32_t>(MsgId::kCycleSync) ? 1 : 0;
+    }
+    return hold;
+  });
+  out.r = bench::run_inprocess(sc, flight, can);
+  return out;
+}
+
+TEST(CanLoopTest, BoardFramesOlderThanTheirLifetimeAfterARecoveryAreDroppedAndCountedNotReplayed) {
+  // GIVEN lockstep with a 100 ms frame lifetime and a 500 ms cycle timeout (the bridge's real-time
+  // values) WHEN every board frame of the 3 cycles from 30 s (their 15 outputs, heartbeats,
+  // diagnostics) waits in the bridge's socket and is handled in one burst at the next cycle THEN
+  // every one older than its lifetime by then (all the outputs, all but the newest heartbeat) is
+  // dropped and counted as stale, none is used: those 3 cycles are published as held (the last
+  // command kept), the board is counted lost once (1.5 s without a heartbeat), and it lands.
+  CanLoop* can = nullptr;
+  const HoldRun h = fly_terminal_with_hold(false, can);
+  const bridge::BridgeCounters& k = can->bridge().counters();
+  std::printf("held %llu board frames (%llu cycle outputs); stale %llu, held cycles %llu, late %llu, board lost %llu\n",
+              static_cast<unsigned long long>(h.held), static_cast<unsigned long long>(h.held_outputs),
+              static_cast<unsigned long long>(k.stale_dropped), static_cast<unsigned long long>(k.cycles_held),
+              static_cast<unsigned long long>(k.late_dropped), static_cast<unsigned long long>(k.board_lost));
+  EXPECT_EQ(h.held_outputs, kHeldCycles * 15u);
+  EXPECT_GT(h.held, h.held_outputs);
+  EXPECT_EQ(k.stale_dropped, can->released_past_lifetime());
+  EXPECT_GE(k.stale_dropped, h.held_outputs);
+  EXPECT_EQ(k.cycles_held, kHeldCycles);
+  EXPECT_EQ(k.late_dropped, 0u);
+  EXPECT_EQ(k.board_lost, 1u);
+  EXPECT_EQ(can->bridge().receiver().total().crc_error, 0u);
+  ASSERT_TRUE(h.r.touchdown);
+  EXPECT_EQ(h.r.touchdown->reason, EndReason::kContact);
+  EXPECT_LT(h.r.touchdown->vertical_speed_mps, 1.0);
+}
+
+TEST(CanLoopTest, ABurstOfOldCyclesToTheBoardAfterARecoveryNeverReachesThePlant) {
+  // GIVEN lockstep WHEN every frame to the board of the 3 cycles from 30 s (CycleSyncs and
+  // samples) waits in the bridge's transmit queue and reaches the board in one burst at the next
+  // cycle THEN the bridge publishes those 3 cycles as held, and the outputs the board computes
+  // for the old cycles in the burst are dropped as late, every one: none reaches the plant.
+  CanLoop* can = nullptr;
+  const HoldRun h = fly_terminal_with_hold(true, can);
+  const bridge::BridgeCounters& k = can->bridge().counters();
+  std::printf("held %llu frames to the board (%llu CycleSyncs); held cycles %llu, late %llu, stale %llu\n",
+              static_cast<unsigned long long>(h.held), static_cast<unsigned long long>(h.held_syncs),
+              static_cast<unsigned long long>(k.cycles_held), static_cast<unsigned long long>(k.late_dropped),
+              static_cast<unsigned long long>(k.stale_dropped));
+  EXPECT_EQ(h.held_syncs, kHeldCycles);
+  EXPECT_EQ(k.cycles_held, kHeldCycles);
+  EXPECT_EQ(k.late_dropped, kHeldCycles * 15u);
+  EXPECT_EQ(k.stale_dropped, 0u);
+  ASSERT_TRUE(h.r.touchdown);
+  EXPECT_EQ(h.r.touchdown->reason, EndReason::kContact);
+  EXPECT_LT(h.r.touchdown->vertical_speed_mps, 1.0);
 }
 
 TEST(CanLoopTest, CorruptedFramesAreCountedAsCrcErrorsExactlyAndNeverUsed) {

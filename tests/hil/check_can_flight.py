@@ -47,7 +47,8 @@ def common(a, run, bridge, board):
           f"held {bridge['cycles_held']}, incomplete {bridge['cycles_incomplete']}")
     check("every cycle sent was published", bridge["cycles_sent"] == bridge["cycles_published"] > 0,
           f"sent {bridge['cycles_sent']}, published {bridge['cycles_published']}")
-    bad = sum(e2e(bridge, m, f) for m in bridge.get("e2e", {}) for f in ("crc_error", "wrong_sequence", "repeated", "lost"))
+    bad = sum(e2e(bridge, m, f) for m in bridge.get("e2e", {})
+              for f in ("crc_error", "wrong_sequence", "repeated", "lost", "wrong_length"))
     check("the bridge saw no E2E error (nothing was injected toward it)", bad == 0, str(bad))
     check("no stale, late or undecodable frame at the bridge, nothing refused by the codec",
           bridge["stale_dropped"] == 0 and bridge["late_dropped"] == 0 and bridge["decode_errors"] == 0
@@ -60,10 +61,14 @@ def common(a, run, bridge, board):
     check("the candump log holds every frame of both directions",
           len(lines) == bridge["frames_to_board"] + bridge["frames_received"] == bridge["candump_lines"],
           f"{len(lines)} lines, {bridge['frames_to_board']} sent + {bridge['frames_received']} received")
-    pattern = re.compile(r"\(\d+\.\d{6}\) " + re.escape(a.iface) + r" [0-9A-F]{3}#[0-9A-F]{16}")
+    # Classic: ID#16 hex digits; the FD variant: ID##1 (bit-rate switch) and 24 hex digits (12 bytes).
+    frame = r"[0-9A-F]{3}##1[0-9A-F]{24}" if a.fd else r"[0-9A-F]{3}#[0-9A-F]{16}"
+    pattern = re.compile(r"\(\d+\.\d{6}\) " + re.escape(a.iface) + " " + frame)
     odd = [l for l in lines if not pattern.fullmatch(l)]
-    check("every line in candump log format", not odd, odd[0] if odd else lines[0] if lines else "empty")
-    check("latencies measured", bridge["board_response_us"]["p50"] > 0 and bridge["dds_to_can_us"]["p50"] > 0,
+    check("every line in candump log format, every frame " + ("a 12-byte FD frame with BRS" if a.fd else "8 bytes classic"),
+          not odd, odd[0] if odd else lines[0] if lines else "empty")
+    lat = [bridge[k] for k in ("dds_to_can_us", "can_to_dds_us", "board_response_us")]
+    check("latencies measured", all(0 < x["p50"] <= x["p99"] for x in lat),
           f"DDS->CAN p50 {bridge['dds_to_can_us']['p50']:.0f} us p99 {bridge['dds_to_can_us']['p99']:.0f} us; "
           f"CAN->DDS p50 {bridge['can_to_dds_us']['p50']:.0f} us p99 {bridge['can_to_dds_us']['p99']:.0f} us; "
           f"board response p50 {bridge['board_response_us']['p50']:.0f} us p99 {bridge['board_response_us']['p99']:.0f} us")
@@ -84,8 +89,13 @@ def landing(a):
                   f"CAN {ct[key]:.4f}, DDS {rt[key]:.4f}, difference {d:+.4f}")
         else:
             check(f"touchdown {key} in both summaries", False)
+    want = "CAN FD" if a.fd else "classic CAN"
+    check("the bridge and the board used the " + want + " message set",
+          bridge.get("wire_format") == board.get("wire_format") == want,
+          f"bridge {bridge.get('wire_format')}, board {board.get('wire_format')}")
     check("no safe mode", board.get("safe_mode_entries", -1) == 0, str(board.get("safe_mode_entries")))
-    bad = sum(e2e(board, m, f) for m in board.get("e2e", {}) for f in ("crc_error", "wrong_sequence", "repeated", "lost"))
+    bad = sum(e2e(board, m, f) for m in board.get("e2e", {})
+              for f in ("crc_error", "wrong_sequence", "repeated", "lost", "wrong_length"))
     check("the board saw no E2E error on the clean bus", bad == 0, str(bad))
     common(a, run, bridge, board)
 
@@ -145,6 +155,7 @@ def main():
     ap.add_argument("--iface", default="vcan0")
     ap.add_argument("--gateway")
     ap.add_argument("--cangw")
+    ap.add_argument("--fd", action="store_true", help="the run used the CAN FD variant of the message set")
     a = ap.parse_args()
     landing(a) if a.mode == "landing" else faults(a)
     print(f"{failures} check(s) failed" if failures else "all checks passed")

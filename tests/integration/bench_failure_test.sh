@@ -21,6 +21,14 @@ rc=0; out=$("$BIN/lunar-bench" run "$SC" --domain 999 2>&1) || rc=$?
 echo "$out" | grep -q -- "--domain" || fail "bad --domain message: $out"
 pass "bad option: $(echo "$out" | head -1)"
 
+# CAN options without a CAN flight computer: one line naming the option and what it needs, exit 2.
+for opt in --board-emu --can-fd; do
+  rc=0; out=$("$BIN/lunar-bench" run "$SC" "$opt" --quiet --out "$WORK/can-opt" 2>&1) || rc=$?
+  [ "$rc" = 2 ] || fail "$opt without --guidance can:IFACE: exit $rc"
+  [ "$out" = "lunar-bench: $opt: needs --guidance can:IFACE" ] || fail "$opt without a CAN flight computer: $out"
+  pass "$opt alone: $out"
+done
+
 # A service that is killed mid-run.
 mkdir -p "$WORK/bin-kill"
 for s in plant guidance monitor; do ln -sf "$BIN/lunar-$s" "$WORK/bin-kill/lunar-$s"; done

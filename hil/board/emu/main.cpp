@@ -74,7 +74,7 @@ int main(int argc, char** argv) {
   app.add_option("--flight", flight_file, "the board's flight configuration (deploy/flight/)")
       ->required()
       ->check(CLI::ExistingFile);
-  app.add_flag("--fd", fd, "open the socket for CAN FD frames");
+  app.add_flag("--fd", fd, "the CAN FD variant of the message set (hil/dbc/lunar_hil_fd.dbc; needs an FD interface)");
   app.add_option("--stats", stats_file, "write the board's counters to this JSON file at exit");
   try {
     app.parse(argc, argv);
@@ -95,10 +95,11 @@ int main(int argc, char** argv) {
     }
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
-    lunar::board::BoardFirmware fw(cfg);
+    const lunar::hil::WireFormat wire = fd ? lunar::hil::WireFormat::kFd : lunar::hil::WireFormat::kClassic;
+    lunar::board::BoardFirmware fw(cfg, wire);
     fw.reset(mono_ns());
-    spdlog::info("board emulator on {}: firmware {}, flight configuration {}", iface,
-                 static_cast<int>(lunar::board::kFirmwareVersion), flight_file);
+    spdlog::info("board emulator on {} ({}): firmware {}, flight configuration {}", iface,
+                 lunar::hil::wire_format_name(wire), static_cast<int>(lunar::board::kFirmwareVersion), flight_file);
     // The board's timing: CycleSync received (kernel time) to its thrust command on the bus.
     std::vector<std::int64_t> response_ns;
     lunar::hil::BoardState last_state = fw.state();
@@ -157,6 +158,7 @@ int main(int argc, char** argv) {
         c.telemetry_saturated, percentile_us(response_ns, 50), percentile_us(response_ns, 99));
     if (!stats_file.empty()) {
       nlohmann::json j;
+      j["wire_format"] = lunar::hil::wire_format_name(wire);
       j["cycles"] = c.cycles;
       j["imu_samples"] = c.imu_samples;
       j["imu_incomplete"] = c.imu_incomplete;

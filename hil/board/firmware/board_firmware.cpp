@@ -49,7 +49,8 @@ double within(double v, double lo, double hi, std::uint64_t& saturated) noexcept
 
 }  // namespace
 
-BoardFirmware::BoardFirmware(const guidance::Config& cfg) : core_(cfg), rates_(cfg.rates) {
+BoardFirmware::BoardFirmware(const guidance::Config& cfg, hil::WireFormat wire)
+    : core_(cfg), rates_(cfg.rates), wire_(wire), rx_(3, wire) {
   // No receive timeouts on the board's clock: in lockstep the bench's time runs at its own pace,
   // so staleness is judged on the samples' times, by the guidance core's IMU watchdog.
   reset(0);
@@ -105,7 +106,7 @@ void BoardFirmware::send(const M& m) noexcept {
   }
   // The counter advances only for a frame that is sent.
   const auto id = static_cast<MsgId>(f.id);
-  hil::e2e_protect(id, tx_.next(id), f);
+  hil::e2e_protect(wire_, id, tx_.next(id), f);
   txq_[(tx_head_ + tx_count_) % kTxQueueCapacity] = f;
   ++tx_count_;
 }
@@ -152,9 +153,10 @@ void BoardFirmware::send_diag() noexcept {
   send(d);
 }
 
-void BoardFirmware::on_frame(const hil::CanFrame& f, std::int64_t now_ns) noexcept {
+void BoardFirmware::on_frame(const hil::CanFrame& wire_frame, std::int64_t now_ns) noexcept {
   now_ns_ = now_ns;
-  const hil::E2eResult r = rx_.check(f, now_ns);
+  hil::CanFrame f;
+  const hil::E2eResult r = rx_.receive(wire_frame, now_ns, f);
   if (!hil::usable(r)) {
     return;  // counted by the receiver
   }

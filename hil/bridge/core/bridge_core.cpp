@@ -117,7 +117,7 @@ const char* BridgeConfig::check() const noexcept {
   return nullptr;
 }
 
-BridgeCore::BridgeCore(const BridgeConfig& cfg) : cfg_(cfg) {
+BridgeCore::BridgeCore(const BridgeConfig& cfg) : cfg_(cfg), rx_(3, cfg.wire) {
   rx_.set_timeout(MsgId::kBoardHeartbeat, cfg_.heartbeat_timeout_ns);
 }
 
@@ -131,7 +131,7 @@ void BridgeCore::send(const M& m) noexcept {
     return;
   }
   const auto id = static_cast<MsgId>(f.id);
-  hil::e2e_protect(id, tx_.next(id), f);
+  hil::e2e_protect(cfg_.wire, id, tx_.next(id), f);
   txq_.push_back(f);
   ++c_.frames_to_board;
 }
@@ -421,8 +421,9 @@ std::uint32_t BridgeCore::unwrap(std::uint32_t prev, std::uint16_t now) const no
   return v;
 }
 
-void BridgeCore::on_frame(const hil::CanFrame& f, std::int64_t rx_wall_ns, std::int64_t now_wall_ns) noexcept {
-  const hil::E2eResult r = rx_.check(f, rx_wall_ns);
+void BridgeCore::on_frame(const hil::CanFrame& wire_frame, std::int64_t rx_wall_ns, std::int64_t now_wall_ns) noexcept {
+  hil::CanFrame f;
+  const hil::E2eResult r = rx_.receive(wire_frame, rx_wall_ns, f);
   if (!hil::usable(r)) {
     return;  // counted by the receiver (unknown ids, CRC, sequence, length)
   }

@@ -96,13 +96,6 @@ class LatencyWindow {
   std::vector<std::int64_t> v_;
 };
 
-/// Bits on the wire of a classic data frame with an 11-bit id and n data bytes, worst-case
-/// stuffing (Davis et al.: 8n + 44 + floor((34 + 8n - 1) / 4)), plus the 3-bit intermission.
-double classic_frame_bits(std::size_t n) {
-  const double b = 8.0 * static_cast<double>(n);
-  return b + 44.0 + std::floor((34.0 + b - 1.0) / 4.0) + 3.0;
-}
-
 /// Frames received by the bus thread, handed to the main loop.
 class RxQueue {
  public:
@@ -141,6 +134,7 @@ int run_bridge_node(const BridgeOptions& opts) {
   BridgeConfig cfg;
   cfg.rates = flight.rates;
   cfg.lockstep = !opts.service.realtime;
+  cfg.wire = opts.fd ? hil::WireFormat::kFd : hil::WireFormat::kClassic;
   const double lifetime_ms = opts.frame_lifetime_ms > 0.0 ? opts.frame_lifetime_ms : (cfg.lockstep ? 0.0 : 100.0);
   const double timeout_ms = opts.cycle_timeout_ms > 0.0 ? opts.cycle_timeout_ms : 0.0;
   cfg.frame_lifetime_ns = static_cast<std::int64_t>(lifetime_ms * 1e6);
@@ -217,7 +211,7 @@ int run_bridge_node(const BridgeOptions& opts) {
   std::vector<std::int64_t> inputs_taken;  // wall times of the DDS samples whose frames are queued
   std::uint64_t period_to_board = 0;
   std::uint64_t period_from_board = 0;
-  double period_bits = 0.0;
+  double period_busy_s = 0.0;  // wire time of the frames of this stats period
   auto period_start = std::chrono::steady_clock::now();
 
   const auto send_all = [&] {
@@ -235,7 +229,7 @@ int run_bridge_node(const BridgeOptions& opts) {
       }
       candump.write(now, f);
       ++period_to_board;
-      period_bits += classic_frame_bits(f.len);
+      period_busy_s += hil::frame_wire_time_s(f, opts.bitrate, opts.data_bitrate);
     }
     const std::int64_t now = wall_now_ns();
     for (const std::int64_t t : inputs_taken) {
@@ -393,7 +387,7 @@ int run_bridge_node(const BridgeOptions& opts) {
     st.frames_from_board(k.frames_from_board);
     st.to_board_fps(dt > 0 ? static_cast<double>(period_to_board) / dt : 0.0);
     st.from_board_fps(dt > 0 ? static_cast<double>(period_from_board) / dt : 0.0);
-    st.bus_load(dt > 0 ? period_bits / dt / opts.bitrate : 0.0);
+    st.bus_load(dt > 0 ? period_busy_s / dt : 0.0);
     msg::E2eCounts ec;
     ec.ok(e.ok);
     ec.ok_some_lost(e.ok_some_lost);
@@ -446,7 +440,7 @@ int run_bridge_node(const BridgeOptions& opts) {
     board_response.clear();
     period_to_board = 0;
     period_from_board = 0;
-    period_bits = 0.0;
+    period_busy_s = 0.0;
     period_start = now_s;
   };
   const auto missing = [&]() -> std::string {
@@ -480,7 +474,7 @@ int run_bridge_node(const BridgeOptions& opts) {
       kernel_drops = f.kernel_drops;
       last_rx_ns = f.rx_time_ns;
       ++period_from_board;
-      period_bits += classic_frame_bits(f.frame.len);
+      period_busy_s += hil::frame_wire_time_s(f.frame, opts.bitrate, opts.data_bitrate);
       core.on_frame(f.frame, f.rx_time_ns, now);
     }
     core.tick(wall_now_ns());
@@ -509,6 +503,7 @@ int run_bridge_node(const BridgeOptions& opts) {
     const hil::BusCounters b = bus->counters();
     nlohmann::json j;
     j["interface"] = opts.can_interface;
+    j["wire_format"] = hil::wire_format_name(cfg.wire);
     j["frames_to_board"] = k.frames_to_board;
     j["frames_from_board"] = k.frames_from_board;
     j["frames_received"] = frames_received;

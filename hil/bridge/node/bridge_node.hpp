@@ -19,6 +19,7 @@ struct BridgeOptions {
   /// bench's run timeout, the bridge's heartbeat naming the cycle it waits for).
   double cycle_timeout_ms = 0.0;
   double bitrate = 1'000'000.0;  ///< nominal bit rate for the bus-load figure [bit/s]
+  double data_bitrate = 5'000'000.0;  ///< CAN FD data-phase bit rate for the bus-load figure [bit/s]
 };
 
 /// Runs the bridge until STOP or a signal; the exit code.

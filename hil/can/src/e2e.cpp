@@ -47,6 +47,50 @@ void e2e_protect(MsgId id, std::uint8_t counter, CanFrame& f) noexcept {
   f.data[0] = e2e_crc(id, f);
 }
 
+const char* wire_format_name(WireFormat w) noexcept {
+  return w == WireFormat::kFd ? "CAN FD" : "classic CAN";
+}
+
+std::uint16_t e2e_crc16(MsgId id, const CanFrame& fd) noexcept {
+  const std::uint16_t did = data_id(id);
+  const std::uint8_t did_bytes[2] = {static_cast<std::uint8_t>(did & 0xFF), static_cast<std::uint8_t>(did >> 8)};
+  Crc16CcittFalse crc;
+  crc.process_bytes(did_bytes, sizeof did_bytes);
+  crc.process_bytes(&fd.data[2], kFdFrameBytes - 2);
+  return crc.checksum();
+}
+
+void fd_frame_of(MsgId id, const CanFrame& c, CanFrame& fd) noexcept {
+  fd = CanFrame{};
+  fd.id = c.id;
+  fd.len = kFdFrameBytes;
+  fd.flags = CanFrame::kFd | CanFrame::kBrs;
+  for (std::size_t i = 1; i < kFrameBytes; ++i) {
+    fd.data[i + 1] = c.data[i];
+  }
+  const std::uint16_t crc = e2e_crc16(id, fd);
+  fd.data[0] = static_cast<std::uint8_t>(crc & 0xFF);
+  fd.data[1] = static_cast<std::uint8_t>(crc >> 8);
+}
+
+void classic_frame_of(MsgId id, const CanFrame& fd, CanFrame& c) noexcept {
+  c = CanFrame{};
+  c.id = fd.id;
+  c.len = kFrameBytes;
+  for (std::size_t i = 1; i < kFrameBytes; ++i) {
+    c.data[i] = fd.data[i + 1];
+  }
+  c.data[0] = e2e_crc(id, c);
+}
+
+void e2e_protect(WireFormat w, MsgId id, std::uint8_t counter, CanFrame& f) noexcept {
+  e2e_protect(id, counter, f);
+  if (w == WireFormat::kFd) {
+    const CanFrame c = f;
+    fd_frame_of(id, c, f);
+  }
+}
+
 std::uint8_t E2eSender::next(MsgId id) noexcept {
   const int i = index_of(id);
   if (i < 0) {
@@ -78,7 +122,8 @@ const char* e2e_result_name(E2eResult r) noexcept {
   return "?";
 }
 
-E2eReceiver::E2eReceiver(std::uint8_t max_delta) noexcept : max_delta_(max_delta) {}
+E2eReceiver::E2eReceiver(std::uint8_t max_delta, WireFormat format) noexcept
+    : max_delta_(max_delta), format_(format) {}
 
 void E2eReceiver::set_timeout(MsgId id, std::int64_t timeout_ns) noexcept {
   const int i = index_of(id);
@@ -87,8 +132,8 @@ void E2eReceiver::set_timeout(MsgId id, std::int64_t timeout_ns) noexcept {
   }
 }
 
-// Classification, in this order: unknown id (or a 29-bit id), wrong length (not 8 bytes, or an FD
-// frame), CRC, then the counter step from the last frame with a good CRC, modulo 15:
+// Classification, in this order: unknown id (or a 29-bit id), wrong length (classic: not 8 bytes,
+// or an FD frame; FD: not a 12-byte FD frame), CRC (CRC-8 or CRC-16), then the counter step from the last frame with a good CRC, modulo 15:
 //   first frame (or after restart_sequences) -> kOk;   0 -> kRepeated;   1 -> kOk;
 //   2..max_delta -> kOkSomeLost (lost += step - 1);   larger -> kWrongSequence (lost += step - 1).
 // Every frame with a good CRC becomes the new reference, so after kWrongSequence the sequence
@@ -101,15 +146,17 @@ E2eResult E2eReceiver::check(const CanFrame& f, std::int64_t t_ns) noexcept {
   }
   Track& tr = tracks_[static_cast<std::size_t>(i)];
   const MsgId id = kMessageSpecs[static_cast<std::size_t>(i)].id;
-  if (f.len != kFrameBytes || (f.flags & CanFrame::kFd) != 0) {
+  const bool fd = format_ == WireFormat::kFd;
+  if (f.len != (fd ? kFdFrameBytes : kFrameBytes) || f.fd() != fd) {
     ++tr.c.wrong_length;
     return E2eResult::kWrongLength;
   }
-  if (f.data[0] != e2e_crc(id, f)) {
+  const bool crc_ok = fd ? (f.data[0] | (f.data[1] << 8)) == e2e_crc16(id, f) : f.data[0] == e2e_crc(id, f);
+  if (!crc_ok) {
     ++tr.c.crc_error;
     return E2eResult::kCrcError;
   }
-  const std::uint8_t counter = f.data[1] & 0x0F;
+  const std::uint8_t counter = f.data[fd ? 2 : 1] & 0x0F;
   E2eResult result = E2eResult::kOk;
   if (counter >= kCounterModulo) {
     tr.seen = false;
@@ -152,6 +199,18 @@ E2eResult E2eReceiver::check(const CanFrame& f, std::int64_t t_ns) noexcept {
     tr.in_timeout = false;
   }
   return result;
+}
+
+E2eResult E2eReceiver::receive(const CanFrame& f, std::int64_t t_ns, CanFrame& c) noexcept {
+  const E2eResult r = check(f, t_ns);
+  if (usable(r)) {
+    if (format_ == WireFormat::kFd) {
+      classic_frame_of(static_cast<MsgId>(f.id), f, c);
+    } else {
+      c = f;
+    }
+  }
+  return r;
 }
 
 // A message with a timeout is silent when its last usable frame is older than the timeout; each

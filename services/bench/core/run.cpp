@@ -141,9 +141,13 @@ class Supervisor {
     std::vector<std::string> argv = {opts_.bin_dir + "/lunar-" + sv.name};
     if (sv.name == "board-emu") {
       // A board: its flight configuration and its bus, nothing of the bench.
-      return {argv[0],         "--can",   opts_.board_can.empty() ? can : opts_.board_can,
-              "--flight",      sc_.flight_file,
-              "--stats",       (fs::path(s_.out_dir) / "board-emu-stats.json").string()};
+      std::vector<std::string> board = {argv[0],    "--can",   opts_.board_can.empty() ? can : opts_.board_can,
+                                        "--flight", sc_.flight_file,
+                                        "--stats",  (fs::path(s_.out_dir) / "board-emu-stats.json").string()};
+      if (opts_.can_fd) {
+        board.push_back("--fd");
+      }
+      return board;
     }
     // The flight computer (and the bridge standing in for it, which needs the board's rates)
     // gets the flight configuration, never the scenario.
@@ -153,6 +157,9 @@ class Supervisor {
                              s_.out_dir, "--run-id", std::to_string(setup_.run_id)});
     if (sv.name == "can-bridge") {
       argv.insert(argv.end(), {"--can", can});
+      if (opts_.can_fd) {
+        argv.push_back("--fd");
+      }
       argv.insert(argv.end(), opts_.bridge_args.begin(), opts_.bridge_args.end());
     }
     if (sv.name == "plant" && opts_.lockstep_timeout_s > 0.0) {

@@ -1,9 +1,10 @@
 // The C++ side of the DBC agreement test (dbc_agreement_test.sh):
-//   can_dbc_tool frames OUT.json      frames the codec encoded, with the codec's physical value of
-//                                     every signal, for the third-party parser to decode
-//   can_dbc_tool check DBC.json       the parser's reading of hil/dbc/lunar_hil.dbc compared with
-//                                     the codec's tables field by field; exit 1 on any difference
+//   can_dbc_tool frames [--fd] OUT.json  frames the codec encoded, with the codec's physical value
+//                                     of every signal, for the third-party parser to decode
+//   can_dbc_tool check [--fd] DBC.json   the parser's reading of hil/dbc/lunar_hil.dbc compared
+//                                     with the codec's tables field by field; exit 1 on any difference
 //   can_dbc_tool seeds DIR            the fuzzer's seed corpus (valid frames of every message)
+// --fd: the CAN FD variant (hil/dbc/lunar_hil_fd.dbc, WireFormat::kFd in e2e.hpp).
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -36,8 +37,9 @@ std::string hex(const CanFrame& f) {
 
 /// The codec's physical value of every signal the frame carries: the decoded struct's fields,
 /// and the E2E header and spare nibbles as raw values.
+/// wire: the frame as sent (classic, or its FD frame); f: the classic frame it carries.
 template <class M>
-json frame_record(const CanFrame& f, const MessageSpec& spec) {
+json frame_record(const CanFrame& wire, const CanFrame& f, const MessageSpec& spec) {
   M m{};
   CodecError err;
   if (decode(f, m, &err) != CodecStatus::kOk) {
@@ -50,26 +52,39 @@ json frame_record(const CanFrame& f, const MessageSpec& spec) {
       values[s.name] = static_cast<double>(get_bits(s, f.data.data()));
     }
   }
+  if (wire.fd()) {  // the FD frame's own CRC-16
+    values[spec.signals[kSigCrc].name] = static_cast<double>(wire.data[0] | (wire.data[1] << 8));
+  }
   for (const test::Field<M>& fl : test::Fields<M>::kAll) {
     values[test::signal_of(spec, fl, m)->name] = fl.get(m);
   }
-  return json{{"id", f.id}, {"name", spec.name}, {"data", hex(f)}, {"signals", values}};
+  return json{{"id", wire.id}, {"name", spec.name}, {"data", hex(wire)}, {"signals", values}};
 }
 
 template <class M>
-void add_frame(const M& m, std::uint8_t counter, const MessageSpec& spec, json& out) {
+void add_frame(const M& m, std::uint8_t counter, const MessageSpec& spec, WireFormat w, json& out) {
   CanFrame f;
   CodecError err;
   if (encode(m, counter, f, &err) != CodecStatus::kOk) {
     std::fprintf(stderr, "can_dbc_tool: %s does not encode: %s = %g\n", spec.name, err.signal, err.value);
     std::exit(1);
   }
-  out.push_back(frame_record<M>(f, spec));
+  CanFrame wire = f;
+  if (w == WireFormat::kFd) {
+    e2e_protect(w, spec.id, counter, wire);
+    CanFrame back;
+    classic_frame_of(spec.id, wire, back);
+    if (!(back == f)) {
+      std::fprintf(stderr, "can_dbc_tool: %s: the FD frame does not carry its classic frame\n", spec.name);
+      std::exit(1);
+    }
+  }
+  out.push_back(frame_record<M>(wire, f, spec));
 }
 
 /// Per message: every field at its minimum, every field at its maximum, and random ones (the
 /// handover: every entry at its bounds and at random values).
-int write_frames(const char* path) {
+int write_frames(const char* path, WireFormat w) {
   std::mt19937_64 rng(1969);
   json out = json::array();
   test::for_each_message_type([&](auto proto, MsgId id) {
@@ -88,7 +103,7 @@ int write_frames(const char* path) {
             fl.set(m, which == 0 ? s->min : s->max);
           }
         }
-        add_frame(m, static_cast<std::uint8_t>(which == 0 ? 0 : 14), spec, out);
+        add_frame(m, static_cast<std::uint8_t>(which == 0 ? 0 : 14), spec, w, out);
       }
       for (int n = 0; n < 6; ++n) {
         M m = test::random_message<M>(rng);
@@ -96,7 +111,7 @@ int write_frames(const char* path) {
           m.index = static_cast<HandoverIndex>(v);
           m.value = test::random_value(kHandoverSignals[HandoverSig::kEntry0 + static_cast<std::size_t>(v)], rng);
         }
-        add_frame(m, static_cast<std::uint8_t>(n + 1), spec, out);
+        add_frame(m, static_cast<std::uint8_t>(n + 1), spec, w, out);
       }
     }
   });
@@ -106,7 +121,8 @@ int write_frames(const char* path) {
 }
 
 /// Compares the parser's JSON (dbc_check.mjs) with the tables; prints every difference.
-int check(const char* path) {
+int check(const char* path, WireFormat w) {
+  const bool fd = w == WireFormat::kFd;
   std::ifstream in(path);
   if (!in) {
     std::fprintf(stderr, "can_dbc_tool: cannot read %s\n", path);
@@ -121,6 +137,13 @@ int check(const char* path) {
   const auto near = [](double a, double b, double tol) { return std::abs(a - b) <= tol; };
   if (dbc.value("baudrate", 0) != 1000000) {
     differ("the bus's Baudrate attribute is not 1000000");
+  }
+  // (canmatrix does not report BusType; candied does not report FD frames.)
+  if (dbc.contains("bus_type") && dbc.at("bus_type") != (fd ? "CAN FD" : "CAN")) {
+    differ("the bus's BusType attribute is " + dbc.at("bus_type").dump());
+  }
+  if (fd && dbc.value("baudrate_fd", 0) != 5000000) {
+    differ("the bus's BaudrateCANFD attribute is not 5000000");
   }
   std::map<std::uint32_t, json> by_id;
   for (const json& m : dbc.at("messages")) {
@@ -139,7 +162,12 @@ int check(const char* path) {
     }
     const json& m = it->second;
     if (m.at("name") != mname) differ(mname + ": named " + m.at("name").get<std::string>() + " in the DBC");
-    if (m.at("dlc") != 8) differ(mname + ": DLC " + m.at("dlc").dump());
+    if (m.at("dlc") != (fd ? kFdFrameBytes : kFrameBytes)) differ(mname + ": DLC " + m.at("dlc").dump());
+    if (m.value("frame_format", std::string()) != (fd ? "StandardCAN_FD" : "")) {
+      differ(mname + ": VFrameFormat " + m.value("frame_format", std::string()));
+    }
+    if (m.value("brs", -1) != (fd ? 1 : -1)) differ(mname + ": CANFD_BRS " + std::to_string(m.value("brs", -1)));
+    if (m.contains("fd") && m.at("fd") != fd) differ(mname + ": an FD frame to the parser: " + m.at("fd").dump());
     if (m.at("transmitter") != spec.transmitter) differ(mname + ": sent by " + m.at("transmitter").dump());
     if (m.at("cycle_ms") != spec.cycle_ms) differ(mname + ": GenMsgCycleTime " + m.at("cycle_ms").dump());
     if (m.at("comment").get<std::string>().empty()) differ(mname + ": no comment");
@@ -152,7 +180,8 @@ int check(const char* path) {
              std::to_string(spec.signals.size()) + " in the codec");
     }
     const std::string receiver = std::string(spec.transmitter) == "Bench" ? "Board" : "Bench";
-    for (const SignalSpec& s : spec.signals) {
+    for (std::size_t k = 0; k < spec.signals.size(); ++k) {
+      const SignalSpec s = fd ? fd_signal(spec.signals[k], k) : spec.signals[k];
       const std::string name = mname + "." + s.name;
       const auto sit = sigs.find(s.name);
       if (sit == sigs.end()) {
@@ -238,9 +267,12 @@ int write_seeds(const std::string& dir) {
 
 int main(int argc, char** argv) {
   const std::string cmd = argc > 2 ? argv[1] : "";
-  if (cmd == "frames") return lunar::hil::write_frames(argv[2]);
-  if (cmd == "check") return lunar::hil::check(argv[2]);
-  if (cmd == "seeds") return lunar::hil::write_seeds(argv[2]);
-  std::fprintf(stderr, "usage: can_dbc_tool frames OUT.json | check DBC.json | seeds DIR\n");
+  const bool fd = argc > 3 && std::string(argv[2]) == "--fd";
+  const lunar::hil::WireFormat w = fd ? lunar::hil::WireFormat::kFd : lunar::hil::WireFormat::kClassic;
+  const char* arg = argv[fd ? 3 : 2];
+  if (cmd == "frames") return lunar::hil::write_frames(arg, w);
+  if (cmd == "check") return lunar::hil::check(arg, w);
+  if (cmd == "seeds") return lunar::hil::write_seeds(arg);
+  std::fprintf(stderr, "usage: can_dbc_tool frames [--fd] OUT.json | check [--fd] DBC.json | seeds DIR\n");
   return 2;
 }

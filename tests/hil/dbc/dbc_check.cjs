@@ -60,7 +60,13 @@ for (const m of db.messages.values()) {
   });
 }
 const baud = db.attributes.get('Baudrate');
-fs.writeFileSync(outPath, JSON.stringify({ parser, baudrate: baud ? Number(baud.value) : 0, messages }, null, 1));
+const busType = db.attributes.get('BusType');
+fs.writeFileSync(outPath, JSON.stringify({
+  parser,
+  baudrate: baud ? Number(baud.value) : 0,
+  bus_type: busType ? busType.value : '',
+  messages,
+}, null, 1));
 console.log(`dbc_check: ${parser} read ${messages.length} messages, ${signalCount} signals from ${dbcPath}`);
 
 // ----- (b) the codec's frames decoded by the parser ----------------------------------------------

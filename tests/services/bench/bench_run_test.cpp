@@ -514,6 +514,40 @@ TEST(BenchRunTest, ABoardOnCanReplacesGuidanceBehindTheBridgeAndTheEmulatorIsSto
   EXPECT_EQ(b.summary_json()["processes"][4]["name"], "can-bridge");
 }
 
+TEST(BenchRunTest, CanFdGivesTheBridgeAndTheEmulatorTheFdMessageSet) {
+  // GIVEN --guidance can:vcan0 --board-emu --can-fd
+  FakeBench b("can-fd");
+  b.opts.guidance = "can:vcan0";
+  b.opts.board_emu = true;
+  b.opts.can_fd = true;
+  b.transport.at(0.5, [&] {
+    for (const char* n : {"monitor", "plant", "imu", "can-bridge"}) {
+      b.transport.heartbeat(n, ServiceState::kReady);
+    }
+  });
+  b.lands_at(1.5);
+  b.transport.on_control = [&](const ControlMessage& m) {
+    if (m.command == ControlCommand::kStop) {
+      b.transport.at(b.clock.now_s() + 0.2, [&] {
+        for (pid_t p : {kMonitor, kPlant, kImu, pid_t{1004}}) {
+          b.launcher.exit(p, 0);
+        }
+      });
+    }
+  };
+  EXPECT_EQ(b.run(), kExitOk);
+  // THEN both ends get --fd: the emulator after its own options, the bridge after its bus
+  ASSERT_EQ(b.launcher.spawned.size(), 5u);
+  EXPECT_EQ(b.launcher.spawned[3],
+            (std::vector<std::string>{"/opt/lunar/bin/lunar-board-emu", "--can", "vcan0", "--flight", b.sc.flight_file,
+                                      "--stats", (fs::path(b.opts.out_dir) / "board-emu-stats.json").string(),
+                                      "--fd"}));
+  EXPECT_EQ(b.launcher.spawned[4],
+            (std::vector<std::string>{"/opt/lunar/bin/lunar-can-bridge", "--flight", b.sc.flight_file, "--domain", "7",
+                                      "--profiles", "/etc/lunar/profiles.xml", "--out", b.opts.out_dir, "--run-id",
+                                      "42", "--can", "vcan0", "--fd"}));
+}
+
 TEST(BenchRunTest, AMissingBoardIsNamedWhenDiscoveryTimesOut) {
   FakeBench b("can-no-board");
   b.opts.guidance = "can:can0";

@@ -55,6 +55,27 @@ struct CanFrame {
   return 64;
 }
 
+/// Time on the wire of data frame f with an 11-bit id [s], worst-case bit stuffing, with the 3-bit
+/// intermission. Classic: 8n + 44 + floor((34 + 8n - 1) / 4) + 3 bits at nominal_bps (Davis et
+/// al.). FD (ISO 11898-1:2015): SOF, id, RRS, IDE, FDF, res, BRS (17 bits, 4 stuff bits) and
+/// CRC delimiter, ACK, EOF, intermission (13 bits) at nominal_bps; ESI, DLC and the data (5 + 8n
+/// bits, floor((5 + 8n) / 4) stuff bits), the stuff count and the CRC (4 + 17 bits for n <= 16,
+/// 4 + 21 above, a fixed stuff bit every 4) at data_bps when kBrs is set, else at nominal_bps.
+[[nodiscard]] constexpr double frame_wire_time_s(const CanFrame& f, double nominal_bps, double data_bps) noexcept {
+  const double n8 = 8.0 * static_cast<double>(f.len);
+  if (!f.fd()) {
+    const double stuff = static_cast<double>(static_cast<long>((34.0 + n8 - 1.0) / 4.0));
+    return (n8 + 44.0 + stuff + 3.0) / nominal_bps;
+  }
+  const double crc_bits = f.len <= 16 ? 17.0 : 21.0;
+  const double fixed_stuff = static_cast<double>(static_cast<long>((4.0 + crc_bits + 3.0) / 4.0));
+  const double data_bits =
+      5.0 + n8 + static_cast<double>(static_cast<long>((5.0 + n8) / 4.0)) + 4.0 + crc_bits + fixed_stuff;
+  const double arbitration_bits = 17.0 + 4.0 + 13.0;
+  const double data_rate = (f.flags & CanFrame::kBrs) != 0 ? data_bps : nominal_bps;
+  return arbitration_bits / nominal_bps + data_bits / data_rate;
+}
+
 /// Why a frame cannot be sent, or kValid.
 enum class FrameCheck {
   kValid,

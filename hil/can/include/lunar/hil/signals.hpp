@@ -500,6 +500,20 @@ template <> struct MessageTraits<NavSigmaV> { static constexpr MsgId kId = MsgId
 template <class M>
 inline constexpr MsgId kMessageIdOf = MessageTraits<M>::kId;
 
+/// A signal of the CAN FD variant (e2e.hpp, hil/dbc/lunar_hil_fd.dbc), from the classic table's
+/// entry `index`: kSigCrc becomes the CRC-16 at bits 0..15; every other signal sits 8 bits later.
+/// (Raw access below is on classic payloads: an FD frame's signals are read from classic_frame_of.)
+constexpr SignalSpec fd_signal(const SignalSpec& s, std::size_t index) noexcept {
+  SignalSpec f = s;
+  if (index == kSigCrc) {
+    f.length = 16;
+    f.max = 65535.0;
+  } else {
+    f.start_bit = static_cast<std::uint8_t>(s.start_bit + 8);
+  }
+  return f;
+}
+
 /// The signal of a message by DBC name; nullptr when it has none of that name.
 const SignalSpec* find_signal(const MessageSpec& m, const char* name) noexcept;
 

@@ -45,8 +45,9 @@ struct FirmwareCounters {
 
 class BoardFirmware {
  public:
-  /// cfg: the board's flight configuration (the same file lunar-guidance flies).
-  explicit BoardFirmware(const guidance::Config& cfg);
+  /// cfg: the board's flight configuration (the same file lunar-guidance flies); wire: the bus's
+  /// format (classic CAN, or the CAN FD variant).
+  explicit BoardFirmware(const guidance::Config& cfg, hil::WireFormat wire = hil::WireFormat::kClassic);
   /// Power-on at now_ns on the board's clock: nothing flown until a handover.
   void reset(std::int64_t now_ns) noexcept;
   /// One received frame at now_ns (board clock; timeouts only). A CycleSync runs the cycle.
@@ -77,6 +78,7 @@ class BoardFirmware {
 
   guidance::GuidanceCore core_;
   guidance::FlightRates rates_;
+  hil::WireFormat wire_;
   hil::E2eReceiver rx_;
   hil::E2eSender tx_;
   FirmwareCounters c_;

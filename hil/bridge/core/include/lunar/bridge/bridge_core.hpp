@@ -23,6 +23,7 @@ namespace lunar::bridge {
 struct BridgeConfig {
   guidance::FlightRates rates;  ///< the rates the board flies at (its flight configuration's)
   bool lockstep = true;
+  hil::WireFormat wire = hil::WireFormat::kClassic;  ///< classic CAN, or the CAN FD variant
   /// A board frame older than this when handled (kernel receive time to now) is dropped and
   /// counted, never used: after a bus-off recovery old frames are not replayed in a burst [ns];
   /// 0: no limit.

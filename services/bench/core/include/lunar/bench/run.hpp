@@ -34,6 +34,9 @@ struct RunOptions {
   bool board_emu = false;
   /// The emulator's interface (default: the bridge's), e.g. the far side of a fault gateway.
   std::string board_can;
+  /// With a CAN flight computer: the CAN FD variant of the message set (hil/dbc/lunar_hil_fd.dbc)
+  /// for the bridge and the board emulator.
+  bool can_fd = false;
   /// Lockstep: the plant's wait for a step's answers before it calls the run stalled [s] (0: the
   /// plant's default, 15 s). A VM under TCG on a loaded host needs more.
   double lockstep_timeout_s = 0.0;
