@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
-# Builds the CI configuration (ASan + UBSan, warnings as errors) and the release services the hil
-# tests fly in their VM, and runs the whole CTest suite: unit, integration and hil tests. Exits
-# non-zero on any failure.
+# Builds the CI configuration (ASan + UBSan, warnings as errors) and the release services of the
+# long flights (closed-loop scenarios, the hil VM), and runs the whole CTest suite: unit,
+# integration and hil tests. Exits non-zero on any failure.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ./deploy/setup.sh
@@ -11,10 +11,10 @@ cd "$(dirname "$0")/.."
 start=$(date +%s)
 cmake --preset ci > /dev/null
 cmake --build --preset ci
-# The release build of the services the hil tests fly in the VM (LUNAR_HIL_BIN_DIR of the ci preset;
-# the hil.release_build test checks it is current).
-cmake --preset hil > /dev/null
-cmake --build --preset hil
+# The release build of the services the long flights fly (the closed-loop scenarios, the hil VM:
+# LUNAR_FLIGHT_BIN_DIR of the ci preset; the integration.flight_build test checks it is current).
+cmake --preset flight > /dev/null
+cmake --build --preset flight
 built=$(date +%s)
 ctest --preset ci -j2 "$@"
 echo "deploy/test.sh: build $((built - start)) s, tests $(( $(date +%s) - built )) s"

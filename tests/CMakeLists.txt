@@ -120,10 +120,28 @@ add_test(NAME integration.network_isolation
           ${CMAKE_CURRENT_BINARY_DIR}/integration-network)
 set_tests_properties(integration.network_isolation PROPERTIES LABELS integration TIMEOUT 300 RUN_SERIAL TRUE SKIP_RETURN_CODE 77
                       ENVIRONMENT "${LUNAR_TEST_ENV}")
+# The long multi-process flights (the closed-loop scenarios, the hil VM flights) use
+# LUNAR_FLIGHT_BIN_DIR's binaries when it is set: the ci preset sets the `flight` preset's release
+# build, brought up to date by integration.flight_build first. Sanitizers make these flights slow
+# (about 1.4x on the host, 5x under TCG) and find nothing there that the unit tests, the in-process
+# runs and the other integration tests (bench, failures, isolation: sanitized) do not reach.
+set(LUNAR_FLIGHT_BIN_DIR "" CACHE PATH "release binaries for the long flights (empty: this build's)")
+if(LUNAR_FLIGHT_BIN_DIR)
+  set(flight_bin ${LUNAR_FLIGHT_BIN_DIR})
+  add_test(NAME integration.flight_build COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/flight_build.sh
+                                                 ${LUNAR_SOURCE_DIR} ${LUNAR_FLIGHT_BIN_DIR})
+  set_tests_properties(integration.flight_build PROPERTIES LABELS integration FIXTURES_SETUP flight_bin TIMEOUT 1800
+                       PROCESSORS 2)
+else()
+  set(flight_bin $<TARGET_FILE_DIR:lunar-bench>)
+endif()
 add_test(NAME integration.paper_open_loop
-  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/paper_open_loop_test.sh $<TARGET_FILE_DIR:lunar-bench>
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/paper_open_loop_test.sh ${flight_bin}
           ${CMAKE_CURRENT_BINARY_DIR}/integration-paper)
 set_tests_properties(integration.paper_open_loop PROPERTIES LABELS integration RESOURCE_LOCK dds_shm TIMEOUT 600 ENVIRONMENT "${LUNAR_TEST_ENV}")
+if(LUNAR_FLIGHT_BIN_DIR)
+  set_tests_properties(integration.paper_open_loop PROPERTIES FIXTURES_REQUIRED flight_bin)
+endif()
 add_test(NAME integration.guidance_flight_only
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/guidance_flight_only_test.sh $<TARGET_FILE_DIR:lunar-bench>
           ${CMAKE_CURRENT_BINARY_DIR}/integration-flight-only ${CMAKE_CXX_COMPILER}
@@ -138,10 +156,13 @@ set_tests_properties(board.build_and_fly PROPERTIES LABELS integration TIMEOUT 9
 # bench_core_test): landed within their limits, touchdown identical to the in-process run.
 foreach(scenario nominal nominal-stim300 crossrange-5deg retarget descent-orbit-100x15 descent-orbit-perilune mismatch-all)
   add_test(NAME integration.closed_loop.${scenario}
-    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/closed_loop_scenario_test.sh $<TARGET_FILE_DIR:lunar-bench>
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/closed_loop_scenario_test.sh ${flight_bin}
             ${CMAKE_CURRENT_BINARY_DIR}/integration-closed-loop-${scenario} ${scenario})
   set_tests_properties(integration.closed_loop.${scenario} PROPERTIES LABELS integration RESOURCE_LOCK dds_shm
                        TIMEOUT 1800 ENVIRONMENT "${LUNAR_TEST_ENV}")
+  if(LUNAR_FLIGHT_BIN_DIR)
+    set_tests_properties(integration.closed_loop.${scenario} PROPERTIES FIXTURES_REQUIRED flight_bin)
+  endif()
 endforeach()
 
 # The harness's self test: vcan, CAN FD, cangw, a C++ program of ours on a raw CAN socket; then two
@@ -158,32 +179,28 @@ lunar_add_test(NAME can_loop_test LABEL unit SOURCES hil/can_loop_test.cpp
   LIBS lunar_bench_core lunar_bridge_core lunar_board_firmware)
 # The terminal descent over CAN in the VM (bridge + board emulator on vcan, fault gateway and cangw
 # corruption between; then over CAN FD), against the same scenario flown on DDS only, here on the
-# host. The flights use LUNAR_HIL_BIN_DIR's binaries when it is set (the ci preset: the release
-# build of the `hil` preset, brought up to date by hil.release_build first): under TCG a
-# sanitizer build flies about 5x slower, and the hil label must stay within 5 minutes.
-set(LUNAR_HIL_BIN_DIR "" CACHE PATH "release binaries for the hil tests' flights (empty: this build's)")
+# host, both with the flight binaries (above): under TCG a sanitizer build flies about 5x slower,
+# and the hil label must stay within 5 minutes.
 set(hil_ref ${CMAKE_CURRENT_BINARY_DIR}/hil/can-reference)
-if(LUNAR_HIL_BIN_DIR)
-  set(hil_bin ${LUNAR_HIL_BIN_DIR})
-  add_test(NAME hil.release_build COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/hil/release_build.sh ${LUNAR_SOURCE_DIR}
-                                          ${LUNAR_HIL_BIN_DIR})
-  set_tests_properties(hil.release_build PROPERTIES LABELS hil FIXTURES_SETUP hil_bin TIMEOUT 1800)
-else()
-  set(hil_bin $<TARGET_FILE_DIR:lunar-bench>)
-endif()
 add_test(NAME hil.can_reference
-  COMMAND ${hil_bin}/lunar-bench run ${CMAKE_CURRENT_SOURCE_DIR}/hil/scenarios/terminal.yaml --quiet --domain 11
+  COMMAND ${flight_bin}/lunar-bench run ${CMAKE_CURRENT_SOURCE_DIR}/hil/scenarios/terminal.yaml --quiet --domain 11
           --out ${hil_ref} --json ${hil_ref}/summary-ref.json)
 set_tests_properties(hil.can_reference PROPERTIES LABELS hil FIXTURES_SETUP hil_can_ref RESOURCE_LOCK dds_shm
                      TIMEOUT 300 ENVIRONMENT "${LUNAR_TEST_ENV}")
-lunar_add_vm_test(NAME hil.can_flight VM_TIMEOUT 900
+# Release binaries fly the three jobs in about 2.5 minutes; a sanitizer build's own take about 5x.
+if(LUNAR_FLIGHT_BIN_DIR)
+  set(hil_flight_timeout 900)
+else()
+  set(hil_flight_timeout 2400)
+endif()
+lunar_add_vm_test(NAME hil.can_flight VM_TIMEOUT ${hil_flight_timeout}
                   JOBS ${CMAKE_CURRENT_SOURCE_DIR}/hil/can_flight_job.sh ${CMAKE_CURRENT_SOURCE_DIR}/hil/can_faults_job.sh
                        ${CMAKE_CURRENT_SOURCE_DIR}/hil/can_fd_flight_job.sh
-                  ENV LUNAR_BIN_DIR=${hil_bin} LUNAR_HIL_REF=${hil_ref}/summary-ref.json)
+                  ENV LUNAR_BIN_DIR=${flight_bin} LUNAR_HIL_REF=${hil_ref}/summary-ref.json)
 set_tests_properties(hil.can_flight PROPERTIES FIXTURES_REQUIRED hil_can_ref)
-if(LUNAR_HIL_BIN_DIR)
-  set_tests_properties(hil.can_reference PROPERTIES FIXTURES_REQUIRED hil_bin)
-  set_tests_properties(hil.can_flight PROPERTIES FIXTURES_REQUIRED "hil_bin;hil_can_ref")
+if(LUNAR_FLIGHT_BIN_DIR)
+  set_tests_properties(hil.can_reference PROPERTIES FIXTURES_REQUIRED flight_bin)
+  set_tests_properties(hil.can_flight PROPERTIES FIXTURES_REQUIRED "flight_bin;hil_can_ref")
 endif()
 
 if(LUNAR_BUILD_BENCH)

@@ -18,6 +18,12 @@ add_library(lunar_guidance_config STATIC config/flight_config.cpp)
 target_include_directories(lunar_guidance_config PUBLIC config/include PRIVATE ${PROJECT_SOURCE_DIR}/common/include)
 target_link_libraries(lunar_guidance_config PUBLIC lunar_guidance_core PRIVATE yaml-cpp lunar_warnings)
 
+# The flight computer's DDS messages to and from the core's types (lunar-guidance, lunar-can-bridge).
+add_library(lunar_guidance_msg STATIC msg/msg_conversions.cpp)
+target_include_directories(lunar_guidance_msg PUBLIC msg/include)
+target_link_libraries(lunar_guidance_msg PUBLIC lunar_guidance_core lunar_msgs PRIVATE lunar_warnings)
+
 add_executable(lunar-guidance main.cpp node/guidance_node.cpp)
 target_include_directories(lunar-guidance PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(lunar-guidance PRIVATE lunar_guidance_config lunar_guidance_core lunar::dds spdlog::spdlog lunar_warnings)
+target_link_libraries(lunar-guidance PRIVATE lunar_guidance_config lunar_guidance_core lunar_guidance_msg lunar::dds
+                      spdlog::spdlog lunar_warnings)

@@ -9,7 +9,10 @@
 //  - a frame decodes only under its own id, 8 bytes, classic, 11-bit;
 //  - whatever decodes re-encodes (kOk), and decode(encode(decode(f))) carries every signal of f
 //    bit for bit (the E2E header and the spare nibbles aside; a handover frame's own entry only);
-//  - time_from_tag(tag, p, ref) has that tag.
+//  - time_from_tag(tag, p, ref) has that tag;
+//  - the CAN FD variant: a receiver of FD frames classifies the raw frame and the frame carried as
+//    its FD frame (fd_frame_of: a good CRC-16 by construction), never refuses the latter for its
+//    CRC or length, hands out exactly the classic bytes it carries, and its counts add up too.
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
@@ -86,11 +89,13 @@ std::int64_t read_i64(const std::uint8_t* p) {
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   constexpr std::size_t kRecord = 13;
   E2eReceiver rx(3);
+  E2eReceiver fd_rx(3, WireFormat::kFd);
   for (const MsgId id : kAllMessages) {
     rx.set_timeout(id, 50'000'000);
   }
   std::int64_t t_ns = 0;
   std::uint64_t frames = 0;
+  std::uint64_t fd_frames = 0;
   std::size_t off = 0;
   for (; off + kRecord <= size; off += kRecord) {
     CanFrame f;
@@ -106,6 +111,37 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     }
     rx.poll_timeouts(t_ns);
     lunar::hil::test::for_each_message_type([&f](auto proto, MsgId id) { decode_as<decltype(proto)>(f, id); });
+    CanFrame c;
+    const E2eResult raw_fd = fd_rx.receive(f, t_ns, c);
+    ++fd_frames;
+    if (usable(raw_fd) && (!f.fd() || f.len != kFdFrameBytes || c.data[0] != e2e_crc(static_cast<MsgId>(f.id), c))) {
+      broken("an FD receiver used a frame that is not a good FD frame", f);
+    }
+    if (is_known_id(f.id) && (f.flags & CanFrame::kExtended) == 0) {
+      const auto id = static_cast<MsgId>(f.id);
+      CanFrame wrapped;
+      fd_frame_of(id, f, wrapped);
+      const E2eResult r2 = fd_rx.receive(wrapped, t_ns, c);
+      ++fd_frames;
+      if (r2 == E2eResult::kCrcError || r2 == E2eResult::kWrongLength || r2 == E2eResult::kUnknownId) {
+        broken("an FD frame of the set built by fd_frame_of was refused", wrapped);
+      }
+      if (usable(r2)) {
+        for (std::size_t i = 1; i < kFrameBytes; ++i) {
+          if (c.data[i] != f.data[i]) {
+            broken("the FD frame did not carry the classic bytes", wrapped);
+          }
+        }
+      }
+    }
+  }
+  const E2eCounters fc = fd_rx.total();
+  if (fc.ok + fc.ok_some_lost + fc.repeated + fc.wrong_sequence + fc.crc_error + fc.wrong_length +
+          fd_rx.unknown_ids() !=
+      fd_frames) {
+    std::fprintf(stderr, "can_decode_fuzz: %llu frames to the FD receiver, not all classified\n",
+                 static_cast<unsigned long long>(fd_frames));
+    std::abort();
   }
   const E2eCounters c = rx.total();
   const std::uint64_t classified =

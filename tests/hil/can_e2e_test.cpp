@@ -249,7 +249,8 @@ TEST(E2eFdTest, TheFdFrameCarriesTheClassicBytesOneByteUpUnderACrc16) {
 }
 
 TEST(E2eFdTest, AnFdReceiverClassifiesAsTheClassicOneAndTakesOnlyFdFrames) {
-  // GIVEN receivers of each format WHEN each sees the other's frames THEN kWrongLength; the FD
+  // GIVEN receivers of each format WHEN each sees the other's frames, or an FD frame of 8 bytes or
+  // without the bit-rate switch THEN kWrongLength; the FD
   // receiver counts its sequence as the classic one does (0 1 1 3: ok ok repeated some-lost) and
   // hands out the classic frame the FD frame carries.
   const MsgId m = MsgId::kThrustCommand;
@@ -266,6 +267,9 @@ TEST(E2eFdTest, AnFdReceiverClassifiesAsTheClassicOneAndTakesOnlyFdFrames) {
   CanFrame short_fd = fd_of(0);
   short_fd.len = 8;
   EXPECT_EQ(fd_rx.check(short_fd, 0), E2eResult::kWrongLength);
+  CanFrame no_brs = fd_of(0);  // an FD frame without the bit-rate switch: not the FD variant's
+  no_brs.flags = CanFrame::kFd;
+  EXPECT_EQ(fd_rx.check(no_brs, 0), E2eResult::kWrongLength);
   CanFrame c;
   EXPECT_EQ(fd_rx.receive(fd_of(0), 1, c), E2eResult::kOk);
   EXPECT_EQ(c, frame(m, 0));
@@ -277,7 +281,7 @@ TEST(E2eFdTest, AnFdReceiverClassifiesAsTheClassicOneAndTakesOnlyFdFrames) {
   EXPECT_EQ(k.repeated, 1u);
   EXPECT_EQ(k.ok_some_lost, 1u);
   EXPECT_EQ(k.lost, 1u);
-  EXPECT_EQ(k.wrong_length, 2u);
+  EXPECT_EQ(k.wrong_length, 3u);
   EXPECT_EQ(classic_rx.counters(m).wrong_length, 1u);
 }
 

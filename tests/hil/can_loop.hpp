@@ -54,7 +54,6 @@ class CanLoop final : public bench::FlightComputer {
       const guidance::ImuInput& s = in.imu[i];
       bridge::ImuIn m;
       m.t_ns = s.t_ns;
-      m.interval_ns = s.interval_ns;
       m.dv_B_mps = {s.dv_B_mps.x(), s.dv_B_mps.y(), s.dv_B_mps.z()};
       m.dtheta_B_rad = {s.dtheta_B_rad.x(), s.dtheta_B_rad.y(), s.dtheta_B_rad.z()};
       m.status = s.status;

@@ -142,6 +142,7 @@ TEST(CanLoopTest, LongImuLossPutsTheBoardInSafeMode) {
 /// frames held back for the 100 ms of sim time from 30 s (3 guidance cycles) in one direction,
 /// then let through in a burst: what a bus-off and its recovery (restart-ms 100) do.
 struct HoldRun {
+  std::unique_ptr<CanLoop> can;
   bench::InprocessResult r;
   std::uint64_t held = 0;
   std::uint64_t held_outputs = 0;  ///< of the held frames, the board's cycle outputs
@@ -156,15 +157,13 @@ bool is_cycle_output(std::uint32_t id) {
          id == static_cast<std::uint32_t>(MsgId::kThrustDirection) || (id >= 0x110 && id <= 0x125);
 }
 
-HoldRun fly_terminal_with_hold(bool to_board_held, CanLoop*& loop_out) {
+HoldRun fly_terminal_with_hold(bool to_board_held) {
   const Scenario sc = load_scenario(std::string(LUNAR_SOURCE_DIR) + "/tests/hil/scenarios/terminal.yaml");
   const guidance::Config flight = bench::load_flight_for(sc);
-  static std::unique_ptr<CanLoop> keep;
-  keep = std::make_unique<CanLoop>(flight);
-  CanLoop& can = *keep;
-  loop_out = &can;
   HoldRun out;
-  can.set_hold([&](const CanFrame& f, bool to_board, std::int64_t t_ns) {
+  out.can = std::make_unique<CanLoop>(flight);
+  CanLoop& can = *out.can;
+  can.set_hold([&out, to_board_held](const CanFrame& f, bool to_board, std::int64_t t_ns) {
     const bool hold = to_board == to_board_held && t_ns >= kHoldFrom_ns && t_ns < kHoldFrom_ns + kHoldFor_ns;
     if (hold) {
       ++out.held;
@@ -174,6 +173,7 @@ HoldRun fly_terminal_with_hold(bool to_board_held, CanLoop*& loop_out) {
     return hold;
   });
   out.r = bench::run_inprocess(sc, flight, can);
+  can.set_hold(nullptr);  // it refers to out, which the caller gets moved
   return out;
 }
 
@@ -184,8 +184,8 @@ TEST(CanLoopTest, BoardFramesOlderThanTheirLifetimeAfterARecoveryAreDroppedAndCo
   // every one older than its lifetime by then (all the outputs, all but the newest heartbeat) is
   // dropped and counted as stale, none is used: those 3 cycles are published as held (the last
   // command kept), the board is counted lost once (1.5 s without a heartbeat), and it lands.
-  CanLoop* can = nullptr;
-  const HoldRun h = fly_terminal_with_hold(false, can);
+  const HoldRun h = fly_terminal_with_hold(false);
+  const CanLoop* can = h.can.get();
   const bridge::BridgeCounters& k = can->bridge().counters();
   std::printf("held %llu board frames (%llu cycle outputs); stale %llu, held cycles %llu, late %llu, board lost %llu\n",
               static_cast<unsigned long long>(h.held), static_cast<unsigned long long>(h.held_outputs),
@@ -209,8 +209,8 @@ TEST(CanLoopTest, ABurstOfOldCyclesToTheBoardAfterARecoveryNeverReachesThePlant)
   // samples) waits in the bridge's transmit queue and reaches the board in one burst at the next
   // cycle THEN the bridge publishes those 3 cycles as held, and the outputs the board computes
   // for the old cycles in the burst are dropped as late, every one: none reaches the plant.
-  CanLoop* can = nullptr;
-  const HoldRun h = fly_terminal_with_hold(true, can);
+  const HoldRun h = fly_terminal_with_hold(true);
+  const CanLoop* can = h.can.get();
   const bridge::BridgeCounters& k = can->bridge().counters();
   std::printf("held %llu frames to the board (%llu CycleSyncs); held cycles %llu, late %llu, stale %llu\n",
               static_cast<unsigned long long>(h.held), static_cast<unsigned long long>(h.held_syncs),

@@ -48,60 +48,8 @@ PROBE=
 [ -s "$WORK/discovery.jsonl" ] || fail "the probe recorded no endpoint"
 pass "probe ran through the bench run: $(wc -l < "$WORK/discovery.jsonl") endpoints announced on domain $DOMAIN"
 
-# 4. Endpoints grouped by the process that announced them.
-python3 - "$WORK/discovery.jsonl" "$WORK/run.json" > "$WORK/processes.json" <<'PY' || fail "cannot tie participants to processes"
-import json, sys
-endpoints = [json.loads(line) for line in open(sys.argv[1]) if line.strip()]
-procs = [p for p in json.load(open(sys.argv[2]))["processes"] if p["pid"]]
-by_pid16 = {}
-for p in procs:
-    by_pid16.setdefault(p["pid"] & 0xFFFF, []).append(p["name"])
-clash = {k: v for k, v in by_pid16.items() if len(v) > 1}
-assert not clash, f"services share the low 16 bits of their PIDs: {clash}"
-out = {}
-for e in endpoints:
-    names = by_pid16.get(e["pid16"], ["(not a service)"]) if e["pid16"] is not None else ["(other vendor)"]
-    g = out.setdefault(names[0], {"prefixes": [], "names": [], "readers": [], "writers": []})
-    if e["guid_prefix"] not in g["prefixes"]:
-        g["prefixes"].append(e["guid_prefix"])
-    if e["participant"] not in g["names"]:
-        g["names"].append(e["participant"])
-    g[e["kind"] + "s"].append([e["topic"], e["type"]])
-named_guidance = sorted({e["guid_prefix"] for e in endpoints if e["participant"] == "guidance"})
-out["(named guidance)"] = named_guidance
-json.dump(out, sys.stdout, indent=1, sort_keys=True)
-PY
-P=$WORK/processes.json
-json "$P" "'\n'.join(f'  {k}: participants {v[\"prefixes\"]} named {v[\"names\"]}, {len(v[\"readers\"])} readers, {len(v[\"writers\"])} writers' for k, v in sorted(j.items()) if isinstance(v, dict))"
-[ "$(json "$P" "'guidance' in j")" = True ] || fail "no endpoint of the guidance process (pid $(json "$WORK/run.json" "[p['pid'] for p in j['processes'] if p['name']=='guidance']")) was discovered"
-[ "$(json "$P" "len(j['guidance']['prefixes'])")" = 1 ] || fail "guidance has several participants: $(json "$P" "j['guidance']['prefixes']")"
-# The participant announces the process's name (common/dds sets it from the service name).
-[ "$(json "$P" "j['guidance']['names'] == ['guidance']")" = True ] || \
-  fail "the guidance process announces the participant name $(json "$P" "j['guidance']['names']")"
-[ "$(json "$P" "all(p in j['guidance']['prefixes'] for p in j['(named guidance)'])")" = True ] || \
-  fail "a participant named guidance is not the guidance process: $(json "$P" "j['(named guidance)']")"
-pass "guidance is participant $(json "$P" "j['guidance']['prefixes'][0]") (announced name $(json "$P" "j['guidance']['names']"))"
-
-# (a) Positive control: guidance's discovery data is complete, its three sensor readers are there.
-for t in ImuSample AltimeterSample VelocimeterSample; do
-  [ "$(json "$P" "['lunar/$t', 'lunar::msg::$t'] in j['guidance']['readers']")" = True ] || \
-    fail "no reader of lunar/$t announced by guidance: readers $(json "$P" "j['guidance']['readers']")"
-done
-pass "guidance reads lunar/ImuSample, lunar/AltimeterSample, lunar/VelocimeterSample ($(json "$P" "len(j['guidance']['readers'])") readers in all)"
-
-# (b) No reader of truth in guidance, by topic name or by type name.
-truth=$(json "$P" "[r for r in j['guidance']['readers'] if 'truthstate' in (r[0] + ' ' + r[1]).lower()]")
-[ "$truth" = "[]" ] || fail "guidance reads the truth: $truth"
-pass "guidance has no reader whose topic or type is TruthState: $(json "$P" "sorted(r[0] for r in j['guidance']['readers'])")"
-
-# (b') Exactly the readers the flight computer should have: its sensors, the bench's commands and
-# the ground's handover state, each once, so that no new truth-carrying topic can slip in.
-expected="[['lunar/AltimeterSample', 'lunar::msg::AltimeterSample'], ['lunar/BenchControl', 'lunar::msg::BenchControl'], ['lunar/HandoverState', 'lunar::msg::HandoverState'], ['lunar/ImuSample', 'lunar::msg::ImuSample'], ['lunar/VelocimeterSample', 'lunar::msg::VelocimeterSample']]"
-readers=$(json "$P" "sorted(j['guidance']['readers'])")
-[ "$readers" = "$expected" ] || fail "guidance's reader set is not exactly its sensors, commands and handover: $readers"
-pass "guidance's readers are exactly: $(json "$P" "', '.join(sorted(r[0] for r in j['guidance']['readers']))")"
-
-# (c) Positive control: the probe does see TruthState readers, those of imu and/or monitor.
-seen=$(json "$P" "' '.join(p for p in ('imu', 'monitor') if ['lunar/TruthState', 'lunar::msg::TruthState'] in j.get(p, {}).get('readers', []))")
-[ -n "$seen" ] || fail "positive control: no TruthState reader of imu or monitor seen, the probe would miss guidance's"
-pass "positive control: the probe sees the TruthState readers of: $seen"
+# 4. The guidance process's readers, tied to it by PID (tests/integration/reader_set.py): one
+# participant named guidance; (a) its sensor readers (positive control); (b) no TruthState reader;
+# (b') exactly a flight computer's readers; (c) the probe sees imu's or monitor's TruthState reader.
+python3 "$HERE/reader_set.py" "$WORK/discovery.jsonl" "$WORK/run.json" guidance || fail "guidance's reader set (above)"
+pass "guidance is truth-isolated by its DDS reader set"

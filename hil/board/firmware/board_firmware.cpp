@@ -65,8 +65,8 @@ void BoardFirmware::reset(std::int64_t now_ns) noexcept {
   ref_ns_ = 0;
   last_imu_ns_ = -1;
   last_cycle_ns_ = -1;
-  dv_pending_ = false;
-  vxy_pending_ = false;
+  dv_half_.pending = false;
+  vxy_half_.pending = false;
   site_pending_ = false;
   ho_have_ = 0;
   ho_assembling_ = false;
@@ -178,13 +178,8 @@ void BoardFirmware::on_frame(const hil::CanFrame& wire_frame, std::int64_t now_n
     }
     case MsgId::kImuDeltaVelocity: {
       hil::ImuDeltaVelocity m;
-      if (decoded(m)) {
-        if (dv_pending_) {
-          ++c_.imu_incomplete;  // the previous one's delta-angle never came
-        }
-        dv_pending_ = true;
-        dv_tag_ = m.tag;
-        dv_ = m.dv_B_mps;
+      if (decoded(m) && dv_half_.hold(m.tag, m.dv_B_mps)) {
+        ++c_.imu_incomplete;  // the previous one's delta-angle never came
       }
       break;
     }
@@ -193,12 +188,10 @@ void BoardFirmware::on_frame(const hil::CanFrame& wire_frame, std::int64_t now_n
       if (!decoded(m)) {
         break;
       }
-      if (!dv_pending_ || dv_tag_ != m.tag) {
+      if (!dv_half_.pair(m.tag)) {
         ++c_.imu_incomplete;  // its delta-velocity was lost
-        dv_pending_ = false;
         break;
       }
-      dv_pending_ = false;
       const std::int64_t t = hil::time_from_tag(m.tag, rates_.imu_period_ns, ref_ns_);
       if (t <= last_imu_ns_) {
         ++c_.stale_samples;
@@ -211,7 +204,7 @@ void BoardFirmware::on_frame(const hil::CanFrame& wire_frame, std::int64_t now_n
       guidance::ImuInput s;
       s.t_ns = t;
       s.interval_ns = rates_.imu_period_ns;
-      s.dv_B_mps = Vec3(dv_[0], dv_[1], dv_[2]);
+      s.dv_B_mps = Vec3(dv_half_.value[0], dv_half_.value[1], dv_half_.value[2]);
       s.dtheta_B_rad = Vec3(m.dtheta_B_rad[0], m.dtheta_B_rad[1], m.dtheta_B_rad[2]);
       s.status = (m.valid ? kImuValid : kImuDropout) | (m.saturated ? kImuSaturated : 0U) | (m.stuck ? kImuStuck : 0U);
       pending_.imu[pending_.imu_count++] = s;
@@ -230,10 +223,7 @@ void BoardFirmware::on_frame(const hil::CanFrame& wire_frame, std::int64_t now_n
     case MsgId::kVelocimeterXY: {
       hil::VelocimeterXY m;
       if (decoded(m)) {
-        vxy_pending_ = true;
-        vxy_tag_ = m.tag;
-        vx_ = m.vx_B_mps;
-        vy_ = m.vy_B_mps;
+        vxy_half_.hold(m.tag, {m.vx_B_mps, m.vy_B_mps});  // an unpaired one before it is not used
       }
       break;
     }
@@ -242,13 +232,11 @@ void BoardFirmware::on_frame(const hil::CanFrame& wire_frame, std::int64_t now_n
       if (!decoded(m)) {
         break;
       }
-      if (!vxy_pending_ || vxy_tag_ != m.tag) {
-        vxy_pending_ = false;
+      if (!vxy_half_.pair(m.tag)) {
         break;  // half a sample: not used
       }
-      vxy_pending_ = false;
       const std::int64_t t = hil::time_from_tag(m.tag, rates_.velocimeter_period_ns, ref_ns_);
-      pending_.velocimeter = guidance::VelocimeterInput{t, Vec3(vx_, vy_, m.vz_B_mps), m.valid};
+      pending_.velocimeter = guidance::VelocimeterInput{t, Vec3(vxy_half_.value[0], vxy_half_.value[1], m.vz_B_mps), m.valid};
       break;
     }
     case MsgId::kRetargetSite: {

@@ -19,7 +19,7 @@ constexpr double kDvMax_mps = 32767 * hil::kImuDvLsb_mps;
 constexpr double kDthetaMax_rad = 16383 * hil::kImuDthetaLsb_rad;
 
 /// Bit of BoardCycle::have for each board output frame.
-std::uint32_t output_bit(MsgId id) noexcept {
+constexpr std::uint32_t output_bit(MsgId id) noexcept {
   switch (id) {
     case MsgId::kStatusPhase:
       return 1U << 0;
@@ -403,8 +403,6 @@ void BridgeCore::finish_cycle(bool held) noexcept {
   ++c_.cycles_published;
   last_published_ns_ = last_sent_ns_;
   assembling_ = false;
-  have_throttle_ = false;
-  have_direction_ = false;
   if (cfg_.lockstep) {
     waiting_ = false;
     const std::int64_t period = cfg_.rates.guidance_period_ns;
@@ -487,8 +485,6 @@ void BridgeCore::on_board_output(const hil::CanFrame& f, std::int64_t rx_wall_ns
     assembly_.t_ns = t;
     assembly_.have = 0;
     assembling_ = true;
-    have_throttle_ = false;
-    have_direction_ = false;
   }
   BoardCycle& a = assembly_;
   bool ok = true;
@@ -626,7 +622,6 @@ void BridgeCore::on_board_output(const hil::CanFrame& f, std::int64_t rx_wall_ns
         const double n = u.norm();
         const Vec3 un = n > 0.0 ? Vec3(u / n) : Vec3(Vec3::UnitX());
         a.u_thrust_I = {un.x(), un.y(), un.z()};
-        have_direction_ = true;
       }
       break;
     }
@@ -636,7 +631,6 @@ void BridgeCore::on_board_output(const hil::CanFrame& f, std::int64_t rx_wall_ns
       if (ok) {
         a.engine_on = m.engine_on;
         a.throttle = m.throttle;
-        have_throttle_ = true;
       }
       break;
     }
@@ -649,7 +643,9 @@ void BridgeCore::on_board_output(const hil::CanFrame& f, std::int64_t rx_wall_ns
   }
   a.have |= bit;
   a.rx_wall_ns = rx_wall_ns;
-  if (have_throttle_ && have_direction_) {
+  // The thrust command and direction complete a cycle (status and navigation may be missing).
+  constexpr std::uint32_t kThrustBits = output_bit(MsgId::kThrustDirection) | output_bit(MsgId::kThrustCommand);
+  if ((a.have & kThrustBits) == kThrustBits) {
     if (cfg_.lockstep && !(waiting_ && t == last_sent_ns_)) {
       return;
     }

@@ -22,6 +22,7 @@
 #include "lunar/dds/heartbeat.hpp"
 #include "lunar/dds/shutdown.hpp"
 #include "lunar/guidance/flight_config.hpp"
+#include "lunar/guidance/msg_conversions.hpp"
 #include "lunar/hil/socketcan_bus.hpp"
 
 namespace lunar::bridge {
@@ -32,38 +33,6 @@ using namespace std::chrono_literals;
 std::int64_t wall_now_ns() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
       .count();
-}
-
-guidance::Handover to_core(const msg::HandoverState& m) {
-  guidance::Handover h;
-  h.t_ns = m.header().sim_time_ns();
-  h.r_I_m = vec_from_array(m.r_I_m());
-  h.v_I_mps = vec_from_array(m.v_I_mps());
-  const auto& q = m.q_IB();
-  h.q_IB = Quat(q[0], q[1], q[2], q[3]);
-  h.cov_rv = m.cov_rv();
-  h.attitude_sigma_rad = vec_from_array(m.attitude_sigma_rad());
-  return h;
-}
-
-msg::GuidancePhase to_msg(guidance::Phase p) {
-  switch (p) {
-    case guidance::Phase::kCoast:
-      return msg::PHASE_COAST;
-    case guidance::Phase::kIgnitionWait:
-      return msg::PHASE_IGNITION_WAIT;
-    case guidance::Phase::kBraking:
-      return msg::PHASE_BRAKING;
-    case guidance::Phase::kTerminal:
-      return msg::PHASE_TERMINAL;
-    case guidance::Phase::kTouchdown:
-      return msg::PHASE_TOUCHDOWN;
-    case guidance::Phase::kAbort:
-      return msg::PHASE_ABORT;
-    case guidance::Phase::kFault:
-      return msg::PHASE_FAULT;
-  }
-  return msg::PHASE_FAULT;
 }
 
 void stamp(msg::SampleHeader& h, std::int64_t t_ns, std::uint32_t seq) {
@@ -160,7 +129,7 @@ int run_bridge_node(const BridgeOptions& opts) {
   dds::Waker waker;
   dds::ShutdownSignal shutdown(&waker);
   dds::Participant participant({dds::resolve_domain_id(opts.service.domain_id), opts.service.profiles_file,
-                                "lunar_participant", "bridge"});
+                                "lunar_participant", "can-bridge"});
   const std::string wprof = opts.service.realtime ? "lunar_realtime_writer" : "lunar_lockstep_writer";
   const std::string rprof = opts.service.realtime ? "lunar_realtime_reader" : "lunar_lockstep_reader";
   dds::Reader<msg::ImuSample> imu_r(participant, rprof, &waker);
@@ -243,7 +212,7 @@ int run_bridge_node(const BridgeOptions& opts) {
     handover_r.take_all(handovers);
     for (const auto& h : handovers) {
       if (opts.service.run_id == 0 || h.run_id() == opts.service.run_id) {
-        core.on_handover(to_core(h), wall_now_ns());
+        core.on_handover(guidance::to_core(h), wall_now_ns());
         spdlog::info("handover state (epoch t = {} ns) queued for the board", h.header().sim_time_ns());
       }
     }
@@ -254,31 +223,18 @@ int run_bridge_node(const BridgeOptions& opts) {
         continue;
       }
       guidance::OperatorCommand oc;
-      oc.t_ns = c.header().sim_time_ns();
-      oc.lat_deg = c.lat_deg();
-      oc.lon_deg = c.lon_deg();
-      switch (c.command()) {
-        case msg::CMD_STOP:
+      switch (guidance::to_core(c, oc)) {
+        case guidance::ControlKind::kStop:
           stop = true;
           continue;
-        case msg::CMD_START:
+        case guidance::ControlKind::kStart:
           core.on_start();
           continue;
-        case msg::CMD_ARM:
-          oc.type = OperatorCommandType::kArm;
-          break;
-        case msg::CMD_DESCEND:
-          oc.type = OperatorCommandType::kDescend;
-          break;
-        case msg::CMD_ABORT:
-          oc.type = OperatorCommandType::kAbort;
-          break;
-        case msg::CMD_RETARGET:
-          oc.type = OperatorCommandType::kRetarget;
-          break;
-        default:
+        case guidance::ControlKind::kUnknown:
           ++errors;
           continue;
+        case guidance::ControlKind::kCommand:
+          break;
       }
       core.on_command(oc, wall_now_ns());
     }
@@ -287,7 +243,6 @@ int run_bridge_node(const BridgeOptions& opts) {
       const std::int64_t now = wall_now_ns();
       ImuIn s;
       s.t_ns = imu.header().sim_time_ns();
-      s.interval_ns = imu.interval_ns();
       s.dv_B_mps = imu.dv_B_mps();
       s.dtheta_B_rad = imu.dtheta_B_rad();
       s.status = imu.status();
@@ -314,7 +269,7 @@ int run_bridge_node(const BridgeOptions& opts) {
     while (core.pop_cycle(c)) {
       msg::GuidanceStatus s;
       stamp(s.header(), c.t_ns, ++status_seq);
-      s.phase(to_msg(c.status.phase));
+      s.phase(guidance::to_msg(c.status.phase));
       s.altitude_m(c.status.altitude_m);
       s.speed_mps(c.status.speed_mps);
       s.alpha_deg(c.status.alpha_deg);

@@ -19,6 +19,17 @@ int index_of(MsgId id) noexcept {
   return message_index(static_cast<std::uint32_t>(id));
 }
 
+/// CRC (a boost::crc_optimal) over the message's data id, low byte first, then bytes from..to-1 of f.
+template <class Crc>
+auto data_id_crc(MsgId id, const CanFrame& f, std::size_t from, std::size_t to) noexcept {
+  const std::uint16_t did = data_id(id);
+  const std::uint8_t did_bytes[2] = {static_cast<std::uint8_t>(did & 0xFF), static_cast<std::uint8_t>(did >> 8)};
+  Crc crc;
+  crc.process_bytes(did_bytes, sizeof did_bytes);
+  crc.process_bytes(&f.data[from], to - from);
+  return crc.checksum();
+}
+
 }  // namespace
 
 std::uint8_t crc8_sae_j1850(const std::uint8_t* data, std::size_t n) noexcept {
@@ -34,12 +45,7 @@ std::uint16_t crc16_ccitt_false(const std::uint8_t* data, std::size_t n) noexcep
 }
 
 std::uint8_t e2e_crc(MsgId id, const CanFrame& f) noexcept {
-  const std::uint16_t did = data_id(id);
-  const std::uint8_t did_bytes[2] = {static_cast<std::uint8_t>(did & 0xFF), static_cast<std::uint8_t>(did >> 8)};
-  Crc8SaeJ1850 crc;
-  crc.process_bytes(did_bytes, sizeof did_bytes);
-  crc.process_bytes(&f.data[1], kFrameBytes - 1);
-  return crc.checksum();
+  return data_id_crc<Crc8SaeJ1850>(id, f, 1, kFrameBytes);
 }
 
 void e2e_protect(MsgId id, std::uint8_t counter, CanFrame& f) noexcept {
@@ -52,12 +58,7 @@ const char* wire_format_name(WireFormat w) noexcept {
 }
 
 std::uint16_t e2e_crc16(MsgId id, const CanFrame& fd) noexcept {
-  const std::uint16_t did = data_id(id);
-  const std::uint8_t did_bytes[2] = {static_cast<std::uint8_t>(did & 0xFF), static_cast<std::uint8_t>(did >> 8)};
-  Crc16CcittFalse crc;
-  crc.process_bytes(did_bytes, sizeof did_bytes);
-  crc.process_bytes(&fd.data[2], kFdFrameBytes - 2);
-  return crc.checksum();
+  return data_id_crc<Crc16CcittFalse>(id, fd, 2, kFdFrameBytes);
 }
 
 void fd_frame_of(MsgId id, const CanFrame& c, CanFrame& fd) noexcept {
@@ -133,7 +134,7 @@ void E2eReceiver::set_timeout(MsgId id, std::int64_t timeout_ns) noexcept {
 }
 
 // Classification, in this order: unknown id (or a 29-bit id), wrong length (classic: not 8 bytes,
-// or an FD frame; FD: not a 12-byte FD frame), CRC (CRC-8 or CRC-16), then the counter step from the last frame with a good CRC, modulo 15:
+// or an FD frame; FD: not a 12-byte FD frame with bit-rate switch), CRC (CRC-8 or CRC-16), then the counter step from the last frame with a good CRC, modulo 15:
 //   first frame (or after restart_sequences) -> kOk;   0 -> kRepeated;   1 -> kOk;
 //   2..max_delta -> kOkSomeLost (lost += step - 1);   larger -> kWrongSequence (lost += step - 1).
 // Every frame with a good CRC becomes the new reference, so after kWrongSequence the sequence
@@ -146,8 +147,10 @@ E2eResult E2eReceiver::check(const CanFrame& f, std::int64_t t_ns) noexcept {
   }
   Track& tr = tracks_[static_cast<std::size_t>(i)];
   const MsgId id = kMessageSpecs[static_cast<std::size_t>(i)].id;
+  // Classic: an 8-byte classic frame. FD: a 12-byte FD frame with the bit-rate switch.
   const bool fd = format_ == WireFormat::kFd;
-  if (f.len != (fd ? kFdFrameBytes : kFrameBytes) || f.fd() != fd) {
+  const std::uint8_t want_flags = fd ? (CanFrame::kFd | CanFrame::kBrs) : 0;
+  if (f.len != (fd ? kFdFrameBytes : kFrameBytes) || (f.flags & (CanFrame::kFd | CanFrame::kBrs)) != want_flags) {
     ++tr.c.wrong_length;
     return E2eResult::kWrongLength;
   }

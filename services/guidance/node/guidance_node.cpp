@@ -10,53 +10,12 @@
 #include "lunar/dds/shutdown.hpp"
 #include "lunar/guidance/flight_config.hpp"
 #include "lunar/guidance/guidance_core.hpp"
+#include "lunar/guidance/msg_conversions.hpp"
 
 namespace lunar::guidance {
 namespace {
 
 using namespace std::chrono_literals;
-
-ImuInput to_core(const msg::ImuSample& m) {
-  ImuInput s;
-  s.t_ns = m.header().sim_time_ns();
-  s.interval_ns = m.interval_ns();
-  s.dv_B_mps = vec_from_array(m.dv_B_mps());
-  s.dtheta_B_rad = vec_from_array(m.dtheta_B_rad());
-  s.status = m.status();
-  return s;
-}
-
-msg::GuidancePhase to_msg(Phase p) {
-  switch (p) {
-    case Phase::kCoast:
-      return msg::PHASE_COAST;
-    case Phase::kIgnitionWait:
-      return msg::PHASE_IGNITION_WAIT;
-    case Phase::kBraking:
-      return msg::PHASE_BRAKING;
-    case Phase::kTerminal:
-      return msg::PHASE_TERMINAL;
-    case Phase::kTouchdown:
-      return msg::PHASE_TOUCHDOWN;
-    case Phase::kAbort:
-      return msg::PHASE_ABORT;
-    case Phase::kFault:
-      return msg::PHASE_FAULT;
-  }
-  return msg::PHASE_FAULT;
-}
-
-Handover to_core(const msg::HandoverState& m) {
-  Handover h;
-  h.t_ns = m.header().sim_time_ns();
-  h.r_I_m = vec_from_array(m.r_I_m());
-  h.v_I_mps = vec_from_array(m.v_I_mps());
-  const auto& q = m.q_IB();
-  h.q_IB = Quat(q[0], q[1], q[2], q[3]);
-  h.cov_rv = m.cov_rv();
-  h.attitude_sigma_rad = vec_from_array(m.attitude_sigma_rad());
-  return h;
-}
 
 /// The schedule of the flight software's own rates (a sample is due at multiples of its period).
 struct FlightSchedule {
@@ -125,31 +84,18 @@ int run_guidance_node(const dds::ServiceOptions& opts) {
         continue;
       }
       OperatorCommand oc;
-      oc.t_ns = c.header().sim_time_ns();
-      oc.lat_deg = c.lat_deg();
-      oc.lon_deg = c.lon_deg();
-      switch (c.command()) {
-        case msg::CMD_STOP:
+      switch (to_core(c, oc)) {
+        case ControlKind::kStop:
           stop = true;
           continue;
-        case msg::CMD_START:
+        case ControlKind::kStart:
           started = true;
           continue;
-        case msg::CMD_ARM:
-          oc.type = OperatorCommandType::kArm;
-          break;
-        case msg::CMD_DESCEND:
-          oc.type = OperatorCommandType::kDescend;
-          break;
-        case msg::CMD_ABORT:
-          oc.type = OperatorCommandType::kAbort;
-          break;
-        case msg::CMD_RETARGET:
-          oc.type = OperatorCommandType::kRetarget;
-          break;
-        default:
+        case ControlKind::kUnknown:
           ++errors;
           continue;
+        case ControlKind::kCommand:
+          break;
       }
       if (!core.enqueue(oc)) {
         spdlog::warn("operator command {} at t = {} ns rejected (queue full or bad site)",

@@ -267,7 +267,11 @@ int write_seeds(const std::string& dir) {
 
 int main(int argc, char** argv) {
   const std::string cmd = argc > 2 ? argv[1] : "";
-  const bool fd = argc > 3 && std::string(argv[2]) == "--fd";
+  const bool fd = argc > 2 && std::string(argv[2]) == "--fd";
+  if (fd && argc < 4) {
+    std::fprintf(stderr, "usage: can_dbc_tool %s --fd FILE\n", cmd.c_str());
+    return 2;
+  }
   const lunar::hil::WireFormat w = fd ? lunar::hil::WireFormat::kFd : lunar::hil::WireFormat::kClassic;
   const char* arg = argv[fd ? 3 : 2];
   if (cmd == "frames") return lunar::hil::write_frames(arg, w);

@@ -22,7 +22,7 @@ if ! /usr/bin/python3 -c 'import canmatrix.formats' 2> /dev/null; then
   exit 1
 fi
 mkdir -p "$work"
-rm -f "$work"/*.json
+rm -f "$work"/frames*.json "$work"/dbc-*.json
 cp "$src/package.json" "$src/package-lock.json" "$work/"
 if ! (cd "$work" && npm ci --no-audit --no-fund --loglevel=error); then
   echo "dbc_agreement_test: FAIL: npm ci of the DBC parser failed (see above)"

@@ -74,7 +74,7 @@ enum class E2eResult : std::uint8_t {
   kWrongSequence,  ///< CRC good, counter step > max_delta: not used, the sequence restarts
   kCrcError,       ///< CRC bad: not used
   kUnknownId,      ///< not a message of the set: ignored
-  kWrongLength,    ///< not the wire format's frame (8-byte classic, or 12-byte FD): not used
+  kWrongLength,    ///< not the wire format's frame (8-byte classic, or 12-byte FD with BRS): not used
 };
 const char* e2e_result_name(E2eResult r) noexcept;
 /// True when the frame's data may be used (kOk, kOkSomeLost).

@@ -43,6 +43,28 @@ struct FirmwareCounters {
   std::uint64_t telemetry_saturated = 0; ///< a status or navigation value sent as its signal range's end
 };
 
+/// The first frame of a two-frame sample, waiting for its partner with the same time tag.
+template <class T>
+struct HalfSample {
+  bool pending = false;
+  std::uint8_t tag = 0;
+  T value{};
+  /// Keeps a first half; true when an earlier one was still waiting (its partner never came).
+  bool hold(std::uint8_t t, const T& v) noexcept {
+    const bool orphan = pending;
+    pending = true;
+    tag = t;
+    value = v;
+    return orphan;
+  }
+  /// The second half of tag t arrived: true when the first half with that tag waits (taken).
+  bool pair(std::uint8_t t) noexcept {
+    const bool ok = pending && tag == t;
+    pending = false;
+    return ok;
+  }
+};
+
 class BoardFirmware {
  public:
   /// cfg: the board's flight configuration (the same file lunar-guidance flies); wire: the bus's
@@ -88,15 +110,10 @@ class BoardFirmware {
   std::int64_t ref_ns_ = 0;           ///< the newest CycleSync time: the reference of the time tags
   std::int64_t last_imu_ns_ = -1;     ///< newest IMU time taken
   std::int64_t last_cycle_ns_ = -1;
-  // An IMU sample is two frames: the delta-velocity waits here for its delta-angle.
-  bool dv_pending_ = false;
-  std::uint8_t dv_tag_ = 0;
-  std::array<double, 3> dv_{};
-  // The velocimeter is two frames too.
-  bool vxy_pending_ = false;
-  std::uint8_t vxy_tag_ = 0;
-  double vx_ = 0.0;
-  double vy_ = 0.0;
+  // An IMU sample is two frames: the delta-velocity waits here for its delta-angle; the
+  // velocimeter's x, y for its z.
+  HalfSample<std::array<double, 3>> dv_half_;
+  HalfSample<std::array<double, 2>> vxy_half_;
   // Retarget: the site frame comes before its command.
   bool site_pending_ = false;
   hil::RetargetSite site_{};

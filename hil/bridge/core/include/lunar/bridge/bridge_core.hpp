@@ -42,7 +42,6 @@ struct BridgeConfig {
 /// One IMU sample as the DDS ImuSample carries it.
 struct ImuIn {
   std::int64_t t_ns = 0;
-  std::int64_t interval_ns = 0;
   std::array<double, 3> dv_B_mps{};
   std::array<double, 3> dtheta_B_rad{};
   std::uint32_t status = 0;  ///< SensorStatus bits
@@ -180,7 +179,6 @@ class BridgeCore {
   bool lost_counted_ = false;
   hil::BoardState board_state_ = hil::BoardState::kBooting;
   std::uint8_t board_handover_check_ = 0;
-  std::uint8_t board_last_command_ = 0;
   hil::BoardDiag board_diag_{};
   // Cycles: the node's gather rule.
   bool started_ = false;
@@ -193,8 +191,6 @@ class BridgeCore {
   std::int64_t last_published_ns_ = -1;
   BoardCycle assembly_;           ///< the outputs of the newest cycle being received
   bool assembling_ = false;
-  bool have_throttle_ = false;
-  bool have_direction_ = false;
   BoardCycle last_command_;  ///< for a held cycle
   std::int64_t sync_sent_wall_ns_ = 0;
   // 16-bit counters of the board, unwrapped.
