@@ -177,6 +177,13 @@ HoldRun fly_terminal_with_hold(bool to_board_held) {
   return out;
 }
 
+/// The flight ended on the ground, softly.
+void expect_soft_landing(const bench::InprocessResult& r) {
+  ASSERT_TRUE(r.touchdown);
+  EXPECT_EQ(r.touchdown->reason, EndReason::kContact);
+  EXPECT_LT(r.touchdown->vertical_speed_mps, 1.0);
+}
+
 TEST(CanLoopTest, BoardFramesOlderThanTheirLifetimeAfterARecoveryAreDroppedAndCountedNotReplayed) {
   // GIVEN lockstep with a 100 ms frame lifetime and a 500 ms cycle timeout (the bridge's real-time
   // values) WHEN every board frame of the 3 cycles from 30 s (their 15 outputs, heartbeats,
@@ -199,9 +206,7 @@ TEST(CanLoopTest, BoardFramesOlderThanTheirLifetimeAfterARecoveryAreDroppedAndCo
   EXPECT_EQ(k.late_dropped, 0u);
   EXPECT_EQ(k.board_lost, 1u);
   EXPECT_EQ(can->bridge().receiver().total().crc_error, 0u);
-  ASSERT_TRUE(h.r.touchdown);
-  EXPECT_EQ(h.r.touchdown->reason, EndReason::kContact);
-  EXPECT_LT(h.r.touchdown->vertical_speed_mps, 1.0);
+  expect_soft_landing(h.r);
 }
 
 TEST(CanLoopTest, ABurstOfOldCyclesToTheBoardAfterARecoveryNeverReachesThePlant) {
@@ -220,9 +225,7 @@ TEST(CanLoopTest, ABurstOfOldCyclesToTheBoardAfterARecoveryNeverReachesThePlant)
   EXPECT_EQ(k.cycles_held, kHeldCycles);
   EXPECT_EQ(k.late_dropped, kHeldCycles * 15u);
   EXPECT_EQ(k.stale_dropped, 0u);
-  ASSERT_TRUE(h.r.touchdown);
-  EXPECT_EQ(h.r.touchdown->reason, EndReason::kContact);
-  EXPECT_LT(h.r.touchdown->vertical_speed_mps, 1.0);
+  expect_soft_landing(h.r);
 }
 
 TEST(CanLoopTest, CorruptedFramesAreCountedAsCrcErrorsExactlyAndNeverUsed) {

@@ -19,8 +19,7 @@ Handover to_core(const msg::HandoverState& m) {
   h.t_ns = m.header().sim_time_ns();
   h.r_I_m = vec_from_array(m.r_I_m());
   h.v_I_mps = vec_from_array(m.v_I_mps());
-  const auto& q = m.q_IB();
-  h.q_IB = Quat(q[0], q[1], q[2], q[3]);
+  h.q_IB = quat_from_array(m.q_IB());
   h.cov_rv = m.cov_rv();
   h.attitude_sigma_rad = vec_from_array(m.attitude_sigma_rad());
   return h;
