@@ -44,11 +44,15 @@ endfunction()
 
 lunar_add_test(NAME common_test LABEL unit
   SOURCES common/scenario_test.cpp common/geometry_test.cpp common/mcap_writer_test.cpp common/outcome_test.cpp
+          common/duration_stats_test.cpp
   LIBS lunar::common)
 lunar_add_test(NAME descent_test LABEL unit SOURCES common/descent/descent_test.cpp LIBS lunar::descent)
 lunar_add_test(NAME descent_no_alloc_test LABEL unit SOURCES common/descent/no_alloc_test.cpp LIBS lunar::descent)
 # GCC 12 reports a false maybe-uninitialized inside Odeint's fehlberg78 copy constructor (system header).
 target_compile_options(descent_test PRIVATE -Wno-maybe-uninitialized)
+# deploy/bench.sh's regression check against tests/bench/baseline.json.
+add_test(NAME bench.compare COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bench/compare_test.sh)
+set_tests_properties(bench.compare PROPERTIES LABELS unit TIMEOUT 60)
 add_test(NAME integration.lunar_traj_cli
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/lunar_traj_cli_test.sh $<TARGET_FILE_DIR:lunar-traj>)
 set_tests_properties(integration.lunar_traj_cli PROPERTIES LABELS integration TIMEOUT 120 ENVIRONMENT "${LUNAR_TEST_ENV}")
@@ -71,7 +75,7 @@ lunar_add_test(NAME guidance_no_alloc_test LABEL unit SOURCES services/guidance/
 lunar_add_test(NAME monitor_core_test LABEL unit SOURCES services/monitor/monitor_core_test.cpp LIBS lunar_monitor_core)
 lunar_add_test(NAME bench_core_test LABEL unit SOURCES services/bench/bench_core_test.cpp LIBS lunar_bench_core)
 lunar_add_test(NAME bench_run_test LABEL unit SOURCES services/bench/bench_run_test.cpp LIBS lunar_bench_core)
-lunar_add_test(NAME dds_test LABEL unit SOURCES dds/dds_test.cpp LIBS lunar::dds)
+lunar_add_test(NAME dds_test LABEL unit SOURCES dds/dds_test.cpp dds/lockstep_test.cpp LIBS lunar::dds)
 
 # ---- hil-bus block: the CAN bus interface (lunar::can_bus) and the fault gateway ----
 # Unit tests on the fake bus, plus SocketCanBus's open errors on this host (no CAN in its kernel).

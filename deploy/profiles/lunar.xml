@@ -4,7 +4,12 @@
 
   Default participant: UDPv4 bound to 127.0.0.1 only, plus shared memory; discovery by unicast to
   the initial peer 127.0.0.1 (no multicast: the metatraffic unicast locator is set, so Fast DDS
-  creates no multicast locator). No packet of the bench leaves through any other interface
+  creates no multicast locator). User data has no locator list of its own: Fast DDS then gives
+  each participant one locator per transport (shared memory, and UDP on the whitelisted
+  127.0.0.1), and peers on one host exchange samples through shared memory. (A UDP-only
+  default unicast list, as before, sent every sample through the loopback socket: the raw
+  ping-pong's round trip was 119 us on UDP against 92 us on shared memory, and the lockstep
+  bench 14.5x against 16.6x real time; tests/bench/README.md.) No packet of the bench leaves through any other interface
   (tests/integration/network_isolation_test.sh proves it).
   maxInitialPeersRange 32: a peer probes participant ids 0-31 on 127.0.0.1 (the default, 4, is fewer
   than the participants of one bench plus its tools).
@@ -36,9 +41,6 @@
           <transport_id>lunar_shm</transport_id>
           <transport_id>lunar_udp_loopback</transport_id>
         </userTransports>
-        <defaultUnicastLocatorList>
-          <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
-        </defaultUnicastLocatorList>
         <builtin>
           <discovery_config>
             <leaseDuration><sec>10</sec></leaseDuration>
@@ -75,7 +77,16 @@
         </resourceLimitsQos>
       </topic>
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
-      <times><heartbeatPeriod><sec>0</sec><nanosec>100000000</nanosec></heartbeatPeriod></times>
+      <!-- nackSupressionDuration 10 ms (default 0): Fast DDS arms a nack-supression timer per
+           matched reader on every write; at 0 it fires at once, so every write woke the
+           participant's event thread once per reader. Armed for 10 ms it absorbs the writes in
+           between (an ACKNACK of a sample younger than 10 ms is answered after the timer; on
+           shared memory nothing is lost in practice). Lockstep 31.8x -> 43.3x real time, CPU
+           per run -28%: tests/bench/README.md. -->
+      <times>
+        <heartbeatPeriod><sec>0</sec><nanosec>100000000</nanosec></heartbeatPeriod>
+        <nackSupressionDuration><sec>0</sec><nanosec>10000000</nanosec></nackSupressionDuration>
+      </times>
     </data_writer>
     <data_reader profile_name="lunar_lockstep_reader">
       <qos>

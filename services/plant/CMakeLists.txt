@@ -4,4 +4,4 @@ target_link_libraries(lunar_plant_core PUBLIC lunar::common Eigen3::Eigen PRIVAT
 
 add_executable(lunar-plant main.cpp node/plant_node.cpp)
 target_include_directories(lunar-plant PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(lunar-plant PRIVATE lunar_plant_core lunar::dds spdlog::spdlog lunar_warnings)
+target_link_libraries(lunar-plant PRIVATE lunar_plant_core lunar::dds spdlog::spdlog nlohmann_json::nlohmann_json lunar_warnings)

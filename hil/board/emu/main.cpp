@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "lunar/board/board_firmware.hpp"
+#include "lunar/common/duration_stats.hpp"
 #include "lunar/common/errors.hpp"
 #include "lunar/common/logging.hpp"
 #include "lunar/guidance/flight_config.hpp"
@@ -50,15 +51,6 @@ const char* state_name(lunar::hil::BoardState s) {
       return "configuration error";
   }
   return "?";
-}
-
-double percentile_us(std::vector<std::int64_t> v, double p) {
-  if (v.empty()) {
-    return 0.0;
-  }
-  const auto k = static_cast<std::size_t>(p / 100.0 * static_cast<double>(v.size() - 1) + 0.5);
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
-  return static_cast<double>(v[k]) / 1000.0;
 }
 
 }  // namespace
@@ -101,7 +93,7 @@ int main(int argc, char** argv) {
     spdlog::info("board emulator on {} ({}): firmware {}, flight configuration {}", iface,
                  lunar::hil::wire_format_name(wire), static_cast<int>(lunar::board::kFirmwareVersion), flight_file);
     // The board's timing: CycleSync received (kernel time) to its thrust command on the bus.
-    std::vector<std::int64_t> response_ns;
+    lunar::DurationStats response_ns(1'000'000);
     lunar::hil::BoardState last_state = fw.state();
     std::uint64_t tx_dropped = 0;
     std::uint64_t safe_mode_entries = 0;
@@ -131,8 +123,8 @@ int main(int argc, char** argv) {
           ++tx_dropped;
         }
       }
-      if (sync_rx_wall >= 0 && response_ns.size() < 1'000'000) {
-        response_ns.push_back(wall_ns() - sync_rx_wall);
+      if (sync_rx_wall >= 0) {
+        response_ns.add(wall_ns() - sync_rx_wall);
       }
       if (fw.state() != last_state) {
         last_state = fw.state();
@@ -155,7 +147,7 @@ int main(int argc, char** argv) {
         c.cycles, c.imu_samples, c.imu_incomplete, c.stale_samples, c.commands, c.commands_rejected,
         c.handovers_accepted, c.handovers_rejected, c.resets, e.ok, e.ok_some_lost, e.lost, e.repeated,
         e.wrong_sequence, e.crc_error, e.wrong_length, e.timeouts, fw.receiver().unknown_ids(), tx_dropped,
-        c.telemetry_saturated, percentile_us(response_ns, 50), percentile_us(response_ns, 99));
+        c.telemetry_saturated, response_ns.percentile_us(50), response_ns.percentile_us(99));
     if (!stats_file.empty()) {
       nlohmann::json j;
       j["wire_format"] = lunar::hil::wire_format_name(wire);
@@ -177,8 +169,8 @@ int main(int argc, char** argv) {
       j["first_safe_mode_t_s"] = first_safe_mode_t_s;
       j["final_state"] = state_name(fw.state());
       j["imu_gaps"] = fw.last_outputs().status.imu_gaps;
-      j["response_p50_us"] = percentile_us(response_ns, 50);
-      j["response_p99_us"] = percentile_us(response_ns, 99);
+      j["response_p50_us"] = response_ns.percentile_us(50);
+      j["response_p99_us"] = response_ns.percentile_us(99);
       nlohmann::json e2e = nlohmann::json::object();
       for (const lunar::hil::MsgId id : lunar::hil::kAllMessages) {
         const lunar::hil::E2eCounters& k = fw.receiver().counters(id);

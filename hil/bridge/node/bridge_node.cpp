@@ -13,13 +13,16 @@
 #include <fstream>
 #include <mutex>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "lunar/bridge/bridge_core.hpp"
 #include "node/candump_log.hpp"
+#include "lunar/common/duration_stats.hpp"
 #include "lunar/common/errors.hpp"
 #include "lunar/dds/endpoints.hpp"
 #include "lunar/dds/heartbeat.hpp"
+#include "lunar/dds/lockstep.hpp"
 #include "lunar/dds/shutdown.hpp"
 #include "lunar/guidance/flight_config.hpp"
 #include "lunar/guidance/msg_conversions.hpp"
@@ -42,28 +45,7 @@ void stamp(msg::SampleHeader& h, std::int64_t t_ns, std::uint32_t seq) {
 }
 
 /// Latencies of one period [ns]: percentiles at the end of it.
-class LatencyWindow {
- public:
-  void add(std::int64_t ns) {
-    if (v_.size() < 2'000'000) {
-      v_.push_back(ns);
-    }
-  }
-  /// Percentile p (0..100) in microseconds; 0 when empty.
-  double percentile_us(double p) {
-    if (v_.empty()) {
-      return 0.0;
-    }
-    std::vector<std::int64_t> s = v_;
-    const auto k = static_cast<std::size_t>(p / 100.0 * static_cast<double>(s.size() - 1) + 0.5);
-    std::nth_element(s.begin(), s.begin() + static_cast<std::ptrdiff_t>(k), s.end());
-    return static_cast<double>(s[k]) / 1000.0;
-  }
-  void clear() { v_.clear(); }
-
- private:
-  std::vector<std::int64_t> v_;
-};
+using LatencyWindow = DurationStats;
 
 /// Frames received by the bus thread, handed to the main loop.
 class RxQueue {
@@ -135,13 +117,28 @@ int run_bridge_node(const BridgeOptions& opts) {
   dds::Reader<msg::ImuSample> imu_r(participant, rprof, &waker);
   dds::Reader<msg::AltimeterSample> alt_r(participant, rprof, &waker);
   dds::Reader<msg::VelocimeterSample> vel_r(participant, rprof, &waker);
-  dds::Reader<msg::BenchControl> control_r(participant, "lunar_control_reader", &waker);
   dds::Reader<msg::HandoverState> handover_r(participant, "lunar_control_reader", &waker);
   dds::Writer<msg::ThrustCommand> cmd_w(participant, wprof, &waker);
   dds::Writer<msg::NavState> nav_w(participant, wprof, &waker);
   dds::Writer<msg::GuidanceStatus> status_w(participant, wprof, &waker);
+  dds::ProgressWriter<msg::GuidanceStatus> progress_w(participant, dds::kStatusProgressTopic, &waker);
+  msg::GuidancePhase progress_phase = msg::PHASE_COAST;  // the progress topic's: every change goes out
   dds::Writer<msg::CanBridgeStats> stats_w(participant, "lunar_realtime_writer", &waker);
   dds::HeartbeatPublisher heartbeat(participant, "can-bridge", &waker);
+  std::uint64_t errors = 0;
+  // The bench's control (the lockstep protocol of lunar/dds/lockstep.hpp): operator commands go
+  // to the board; after a STOP naming the run's last instant the bridge goes on until it has
+  // published every cycle up to it, as lunar-guidance does.
+  dds::RunControl control(participant, opts.service.run_id, &waker, [&](const msg::BenchControl& c) {
+    guidance::OperatorCommand oc;
+    if (guidance::to_core(c, oc) != guidance::ControlKind::kCommand) {
+      ++errors;
+      return;
+    }
+    core.on_command(oc, wall_now_ns());
+  });
+  dds::Lockstep lockstep(waker, shutdown, control, heartbeat, dds::Lockstep::Role::kFollower);
+  bool start_given = false;
 
   // The bus thread: every frame with its kernel timestamp, into the main loop's queue.
   RxQueue rxq(&waker);
@@ -158,13 +155,10 @@ int run_bridge_node(const BridgeOptions& opts) {
     }
   });
 
-  std::uint64_t errors = 0;
   std::uint64_t tx_dropped = 0;
   std::uint64_t frames_received = 0;  // every frame off the bus, usable or not (each is in the candump log)
   std::uint32_t kernel_drops = 0;
   std::int64_t last_rx_ns = 0;
-  bool stop = false;
-  std::vector<msg::BenchControl> controls;
   std::vector<msg::HandoverState> handovers;
   std::uint32_t cmd_seq = 0;
   std::uint32_t nav_seq = 0;
@@ -216,27 +210,10 @@ int run_bridge_node(const BridgeOptions& opts) {
         spdlog::info("handover state (epoch t = {} ns) queued for the board", h.header().sim_time_ns());
       }
     }
-    controls.clear();
-    control_r.take_all(controls);
-    for (const auto& c : controls) {
-      if (opts.service.run_id != 0 && c.run_id() != opts.service.run_id) {
-        continue;
-      }
-      guidance::OperatorCommand oc;
-      switch (guidance::to_core(c, oc)) {
-        case guidance::ControlKind::kStop:
-          stop = true;
-          continue;
-        case guidance::ControlKind::kStart:
-          core.on_start();
-          continue;
-        case guidance::ControlKind::kUnknown:
-          ++errors;
-          continue;
-        case guidance::ControlKind::kCommand:
-          break;
-      }
-      core.on_command(oc, wall_now_ns());
+    control.poll();
+    if (control.started() && !start_given) {
+      start_given = true;
+      core.on_start();
     }
     msg::ImuSample imu;
     while (imu_r.pop(imu)) {
@@ -308,12 +285,14 @@ int run_bridge_node(const BridgeOptions& opts) {
       t.throttle(c.throttle);
       t.thrust_N(c.throttle * flight.vehicle.max_thrust_N);
       t.u_thrust_I(c.u_thrust_I);
-      bool ok = status_w.write(s);
+      // The command first: it is what the plant waits for.
+      bool ok = cmd_w.write(t);
+      ok = status_w.write(s) && ok;
       ok = nav_w.write(n) && ok;
-      ok = cmd_w.write(t) && ok;
       if (!ok) {
         ++errors;
       }
+      progress_w.offer(s, std::exchange(progress_phase, s.phase()) != s.phase());
       const std::int64_t now = wall_now_ns();
       if (!c.held) {
         can_to_dds.add(now - c.rx_wall_ns);
@@ -406,7 +385,7 @@ int run_bridge_node(const BridgeOptions& opts) {
     if (cmd_w.matched() < 2) m += " ThrustCommand readers (plant, monitor)";
     if (nav_w.matched() < 1) m += " NavState reader (monitor)";
     if (status_w.matched() < 1) m += " GuidanceStatus reader (monitor)";
-    if (control_r.matched() < 1) m += " BenchControl writer (bench)";
+    if (control.matched() < 1) m += " BenchControl writer (bench)";
     if (handover_r.matched() < 1) m += " HandoverState writer (bench)";
     if (!core.board_alive(wall_now_ns())) {
       m += " the board's heartbeat (CAN id 0x100) on " + opts.can_interface;
@@ -416,9 +395,14 @@ int run_bridge_node(const BridgeOptions& opts) {
 
   spdlog::info("bridge on {} ({}), {}", opts.can_interface, opts.fd ? "CAN FD" : "classic CAN",
                cfg.lockstep ? "lockstep" : "real time");
-  while (!shutdown.requested() && !stop) {
+  // Done up to just before the next cycle: every cycle up to the run's end is out once the next
+  // one would come after it.
+  const auto done_ns = [&]() -> std::int64_t {
+    return core.counters().cycles_published == 0 ? -1 : newest_cycle_ns + flight.rates.guidance_period_ns - 1;
+  };
+  while (!lockstep.finished(done_ns())) {
     waker.wait_for([&] { return shutdown.requested() || !rxq.empty() || imu_r.queued() > 0 || alt_r.queued() > 0 ||
-                                vel_r.queued() > 0 || control_r.queued() > 0 || handover_r.queued() > 0; },
+                                vel_r.queued() > 0 || control.queued() > 0 || handover_r.queued() > 0; },
                    10ms);
     poll_dds();
     hil::RxFrame f;
@@ -507,12 +491,10 @@ int run_bridge_node(const BridgeOptions& opts) {
   stop_rx.store(true);
   rx_thread.join();
   candump.close();
-  cmd_w.wait_for_acks(5.0);
-  nav_w.wait_for_acks(5.0);
-  status_w.wait_for_acks(5.0);
-  stats_w.wait_for_acks(2.0);
+  stats_w.wait_for_acks(2.0);  // best effort: statistics, not part of the record
+  const int rc = lockstep.exit_code(dds::unacknowledged(dds::kAckTimeoutS, cmd_w, nav_w, status_w));
   spdlog::info("bridge stopped: {} cycles published, {} errors", core.counters().cycles_published, errors);
-  return kExitOk;
+  return rc;
 }
 
 }  // namespace lunar::bridge

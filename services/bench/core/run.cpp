@@ -290,7 +290,8 @@ class Supervisor {
     while (true) {
       transport_.wait_for(0.1, WakeOn::kEndReport);
       if (auto td = transport_.poll_end_report()) {
-        touchdown_ = td;
+        touchdown_ = td->touchdown;
+        end_ns_ = td->sim_time_ns;
       }
       if (auto t = transport_.poll_truth()) {
         last_truth_ = *t;
@@ -342,6 +343,12 @@ class Supervisor {
     ControlMessage stop;
     stop.command = ControlCommand::kStop;
     stop.run_id = setup_.run_id;
+    // After the plant's end the services process every input up to its last instant before they
+    // leave (the lockstep protocol, lunar/dds/lockstep.hpp): STOP names that instant. Without an
+    // end (a failure, a signal, a timeout) it names none and they leave at once.
+    if (touchdown_) {
+      stop.sim_time_ns = end_ns_;
+    }
     transport_.send_control(stop);
     const double deadline_s = clock_.now_s() + kStopWaitS;
     while (clock_.now_s() < deadline_s) {
@@ -442,6 +449,7 @@ class Supervisor {
   std::map<std::string, ServiceHeartbeat> last_hb_;
   TruthProgress last_truth_;
   std::optional<Touchdown> touchdown_;
+  std::int64_t end_ns_ = 0;  ///< the plant's last instant, from its end report
   std::vector<Service> services_;
 };
 

@@ -1,7 +1,9 @@
 #include "node/bench_node.hpp"
 
+#include <spdlog/spdlog.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 
 #include "lunar/bench/flight.hpp"
@@ -97,8 +99,8 @@ class DdsTransport final : public BenchTransport {
         handover_w_(participant_, "lunar_control_writer", &waker_),
         heartbeat_r_(participant_, "lunar_heartbeat_reader", &waker_),
         touchdown_r_(participant_, "lunar_control_reader", &waker_),
-        truth_r_(participant_, "lunar_telemetry_reader", &waker_),
-        status_r_(participant_, "lunar_telemetry_reader", &waker_) {}
+        truth_r_(participant_, "lunar_telemetry_reader", nullptr, dds::kTruthProgressTopic),
+        status_r_(participant_, "lunar_telemetry_reader", nullptr, dds::kStatusProgressTopic) {}
 
   bool send_handover(const guidance::Handover& h, std::uint64_t run_id) override {
     msg::HandoverState m;
@@ -134,8 +136,9 @@ class DdsTransport final : public BenchTransport {
                      h.header().sim_time_ns()});
     }
   }
-  std::optional<Touchdown> poll_end_report() override {
-    return newest(touchdown_r_, [](const msg::TouchdownReport& m) { return from_msg(m); });
+  std::optional<EndReport> poll_end_report() override {
+    return newest(touchdown_r_,
+                  [](const msg::TouchdownReport& m) { return EndReport{from_msg(m), m.header().sim_time_ns()}; });
   }
   std::optional<TruthProgress> poll_truth() override {
     return newest(truth_r_, [](const msg::TruthState& m) {
@@ -196,8 +199,23 @@ int run_bench(const RunOptions& opts, ProcessLauncher& launcher) {
   setup.profiles_file = opts.profiles_file.empty() ? dds::default_profiles_file() : opts.profiles_file;
   setup.run_id = (static_cast<std::uint64_t>(::getpid()) << 32) ^
                  static_cast<std::uint64_t>(std::chrono::system_clock::now().time_since_epoch().count());
-  DdsTransport transport(setup.domain_id, setup.profiles_file);
-  return run_supervised(opts, sc, setup, launcher, transport, clock, s);
+  const std::vector<std::string> shm_before = list_dds_shm(setup.shm_dir);
+  int rc = 0;
+  {
+    DdsTransport transport(setup.domain_id, setup.profiles_file);
+    rc = run_supervised(opts, sc, setup, launcher, transport, clock, s);
+  }
+  // A killed service never released the shared-memory ports it sent to, the bench's own among
+  // them, so they outlive the bench's participant too: now that it is gone, remove what this
+  // run created and no live process uses.
+  const bool killed = std::any_of(s.processes.begin(), s.processes.end(),
+                                  [](const ProcessRecord& p) { return p.exit_code && *p.exit_code > 128; });
+  if (killed) {
+    for (const auto& n : remove_orphan_dds_shm(shm_before, setup.shm_dir)) {
+      spdlog::warn("removed shared memory {}/{} left by a killed service", setup.shm_dir, n);
+    }
+  }
+  return rc;
 }
 
 }  // namespace lunar::bench

@@ -3,10 +3,12 @@
 #include <spdlog/spdlog.h>
 
 #include <chrono>
+#include <utility>
 
 #include "lunar/common/errors.hpp"
 #include "lunar/common/time.hpp"
 #include "lunar/dds/endpoints.hpp"
+#include "lunar/dds/lockstep.hpp"
 #include "lunar/dds/shutdown.hpp"
 #include "lunar/guidance/flight_config.hpp"
 #include "lunar/guidance/guidance_core.hpp"
@@ -48,19 +50,35 @@ int run_guidance_node(const dds::ServiceOptions& opts) {
   dds::Reader<msg::ImuSample> imu_r(participant, rprof, &waker);
   dds::Reader<msg::AltimeterSample> alt_r(participant, rprof, &waker);
   dds::Reader<msg::VelocimeterSample> vel_r(participant, rprof, &waker);
-  dds::Reader<msg::BenchControl> control_r(participant, "lunar_control_reader", &waker);
   dds::Reader<msg::HandoverState> handover_r(participant, "lunar_control_reader", &waker);
   dds::Writer<msg::ThrustCommand> cmd_w(participant, wprof, &waker);
   dds::Writer<msg::NavState> nav_w(participant, wprof, &waker);
   dds::Writer<msg::GuidanceStatus> status_w(participant, wprof, &waker);
+  dds::ProgressWriter<msg::GuidanceStatus> progress_w(participant, dds::kStatusProgressTopic, &waker);
   dds::HeartbeatPublisher heartbeat(participant, "guidance", &waker);
 
   std::uint64_t errors = 0;
-  bool stop = false;
-  bool started = false;  // CMD_START seen: every time-tagged command sent before it is queued
-  std::vector<msg::BenchControl> controls;
+  // Operator commands (every time-tagged command is sent before START, so all are queued by the
+  // first cycle).
+  dds::RunControl control(participant, opts.run_id, &waker, [&](const msg::BenchControl& c) {
+    OperatorCommand oc;
+    if (to_core(c, oc) != ControlKind::kCommand) {
+      ++errors;
+      return;
+    }
+    if (!core.enqueue(oc)) {
+      spdlog::warn("operator command {} at t = {} ns rejected (queue full or bad site)", static_cast<int>(c.command()),
+                   oc.t_ns);
+    } else {
+      spdlog::info("operator command {} queued for t = {} ns", static_cast<int>(c.command()), oc.t_ns);
+    }
+  });
+  dds::Lockstep lockstep(waker, shutdown, control, heartbeat, dds::Lockstep::Role::kFollower);
   std::vector<msg::HandoverState> handovers;
   const auto poll_handover = [&] {
+    if (handover_r.queued() == 0) {
+      return;
+    }
     handovers.clear();
     handover_r.take_all(handovers);
     for (const auto& h : handovers) {
@@ -76,35 +94,6 @@ int run_guidance_node(const dds::ServiceOptions& opts) {
       }
     }
   };
-  const auto poll_control = [&] {
-    controls.clear();
-    control_r.take_all(controls);
-    for (const auto& c : controls) {
-      if (opts.run_id != 0 && c.run_id() != opts.run_id) {
-        continue;
-      }
-      OperatorCommand oc;
-      switch (to_core(c, oc)) {
-        case ControlKind::kStop:
-          stop = true;
-          continue;
-        case ControlKind::kStart:
-          started = true;
-          continue;
-        case ControlKind::kUnknown:
-          ++errors;
-          continue;
-        case ControlKind::kCommand:
-          break;
-      }
-      if (!core.enqueue(oc)) {
-        spdlog::warn("operator command {} at t = {} ns rejected (queue full or bad site)",
-                     static_cast<int>(c.command()), oc.t_ns);
-      } else {
-        spdlog::info("operator command {} queued for t = {} ns", static_cast<int>(c.command()), oc.t_ns);
-      }
-    }
-  };
   const auto missing = [&]() -> std::string {
     std::string m;
     if (imu_r.matched() < 1) m += " ImuSample writer (imu)";
@@ -113,7 +102,7 @@ int run_guidance_node(const dds::ServiceOptions& opts) {
     if (cmd_w.matched() < 2) m += " ThrustCommand readers (plant, monitor)";
     if (nav_w.matched() < 1) m += " NavState reader (monitor)";
     if (status_w.matched() < 1) m += " GuidanceStatus reader (monitor)";
-    if (control_r.matched() < 1) m += " BenchControl writer (bench)";
+    if (control.matched() < 1) m += " BenchControl writer (bench)";
     if (handover_r.matched() < 1) m += " HandoverState writer (bench)";
     return m;
   };
@@ -127,6 +116,7 @@ int run_guidance_node(const dds::ServiceOptions& opts) {
   std::uint32_t nav_seq = 0;
   std::uint32_t status_seq = 0;
   std::uint64_t cycles = 0;
+  msg::GuidancePhase progress_phase = msg::PHASE_COAST;  // the progress topic's: every change goes out
   msg::ImuSample imu_msg;
   msg::AltimeterSample alt_msg;
   msg::VelocimeterSample vel_msg;
@@ -163,29 +153,28 @@ int run_guidance_node(const dds::ServiceOptions& opts) {
            (!sched.velocimeter_due(t_g) || newest_vel_ns >= t_g);
   };
 
-  while (!shutdown.requested() && !stop) {
+  if (lockstep.await_start(missing)) {
+    heartbeat.set_state(msg::PROC_RUNNING);
+  }
+  // A cycle runs once every sample due up to its time is in; the sensors' other samples wake
+  // nothing (the readers wake only from t_g on).
+  while (!lockstep.finished(t_g - 1)) {
+    imu_r.wake_from(t_g);
+    alt_r.wake_from(t_g);
+    vel_r.wake_from(t_g);
     bool ready_cycle = false;
-    waker.wait_for(
+    lockstep.await(
         [&] {
-          poll_control();
           poll_handover();
-          // No cycle before START and the handover: the scripted commands, sent before START,
-          // are queued by then, and the navigation starts from the ground's state.
-          ready_cycle = heartbeat.state() != msg::PROC_STARTING && started && core.initialised() && gather();
-          return shutdown.requested() || stop || ready_cycle;
+          // No cycle before the handover: the navigation starts from the ground's state.
+          ready_cycle = core.initialised() && gather();
+          return ready_cycle;
         },
         100ms);
-    if (heartbeat.state() == msg::PROC_STARTING || heartbeat.state() == msg::PROC_READY) {
-      const std::string m = missing();
-      if (heartbeat.state() == msg::PROC_STARTING || !m.empty()) {
-        heartbeat.set_state(m.empty() ? msg::PROC_READY : msg::PROC_STARTING, m.empty() ? "" : "waiting for" + m);
-      }
-    }
     heartbeat.tick(cycles, 0, errors, t_g);
-    if (!ready_cycle || shutdown.requested() || stop) {
+    if (!ready_cycle || shutdown.requested()) {
       continue;
     }
-    heartbeat.set_state(msg::PROC_RUNNING);
     const Outputs out = core.step(t_g, in);
     in.imu_count = 0;
     in.altimeter.reset();
@@ -232,10 +221,11 @@ int run_guidance_node(const dds::ServiceOptions& opts) {
     s.velocimeter_updates(out.status.velocimeter_updates);
     s.rejected_innovations(out.status.rejected_innovations);
     s.message(out.status.message);
-    // Status and navigation first: the command is what the plant waits for.
-    bool ok = status_w.write(s);
+    // The command first: it is what the plant waits for (the lockstep's critical path).
+    bool ok = cmd_w.write(c);
+    ok = status_w.write(s) && ok;
     ok = nav_w.write(n) && ok;
-    ok = cmd_w.write(c) && ok;
+    progress_w.offer(s, std::exchange(progress_phase, s.phase()) != s.phase());
     if (!ok) {
       ++errors;
       spdlog::error("write refused at t = {} ns", t_g);
@@ -246,11 +236,9 @@ int run_guidance_node(const dds::ServiceOptions& opts) {
     t_g = std::max(t_g + period, (imu_done_ns / period + 1) * period);
   }
   heartbeat.set_state(msg::PROC_STOPPING);
-  cmd_w.wait_for_acks(5.0);
-  nav_w.wait_for_acks(5.0);
-  status_w.wait_for_acks(5.0);
+  const int rc = lockstep.exit_code(dds::unacknowledged(dds::kAckTimeoutS, cmd_w, nav_w, status_w));
   spdlog::info("guidance stopped: {} cycles, {} errors", cycles, errors);
-  return kExitOk;
+  return rc;
 }
 
 }  // namespace lunar::guidance

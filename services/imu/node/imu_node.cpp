@@ -2,10 +2,13 @@
 
 #include <spdlog/spdlog.h>
 
+#include <atomic>
 #include <chrono>
+#include <limits>
 
 #include "lunar/common/errors.hpp"
 #include "lunar/dds/endpoints.hpp"
+#include "lunar/dds/lockstep.hpp"
 #include "lunar/dds/shutdown.hpp"
 #include "lunar/imu/imu_core.hpp"
 
@@ -45,109 +48,107 @@ int run_imu_node(const dds::ServiceOptions& opts) {
   const std::string wprof = opts.realtime ? "lunar_realtime_writer" : "lunar_lockstep_writer";
   const std::string rprof = opts.realtime ? "lunar_realtime_reader" : "lunar_lockstep_reader";
   dds::Reader<msg::TruthState> truth_r(participant, rprof, &waker);
-  dds::Reader<msg::SimClock> clock_r(participant, rprof, &waker);
-  dds::Reader<msg::BenchControl> control_r(participant, "lunar_control_reader", &waker);
   dds::Writer<msg::ImuSample> imu_w(participant, wprof, &waker);
   dds::Writer<msg::AltimeterSample> alt_w(participant, wprof, &waker);
   dds::Writer<msg::VelocimeterSample> vel_w(participant, wprof, &waker);
   dds::HeartbeatPublisher heartbeat(participant, "imu", &waker);
-
-  bool stop = false;
-  std::vector<msg::BenchControl> controls;
-  const auto poll_control = [&] {
-    controls.clear();
-    control_r.take_all(controls);
-    for (const auto& c : controls) {
-      if ((opts.run_id == 0 || c.run_id() == opts.run_id) && c.command() == msg::CMD_STOP) {
-        stop = true;
-      }
-    }
-  };
+  dds::RunControl control(participant, opts.run_id, &waker);
+  dds::Lockstep lockstep(waker, shutdown, control, heartbeat, dds::Lockstep::Role::kFollower);
   const auto missing = [&]() -> std::string {
     std::string m;
     if (truth_r.matched() < 1) m += " TruthState writer (plant)";
-    if (imu_w.matched() < 3) m += " ImuSample readers (guidance, plant, monitor)";
+    // The plant reads the IMU only in real time (to count late samples); lockstep needs no
+    // answer from the sensors, only guidance does.
+    if (imu_w.matched() < (opts.realtime ? 3 : 2)) {
+      m += opts.realtime ? " ImuSample readers (guidance, plant, monitor)" : " ImuSample readers (guidance, monitor)";
+    }
     if (alt_w.matched() < 2) m += " AltimeterSample readers (guidance, monitor)";
     if (vel_w.matched() < 2) m += " VelocimeterSample readers (guidance, monitor)";
-    if (control_r.matched() < 1) m += " BenchControl writer (bench)";
+    if (control.matched() < 1) m += " BenchControl writer (bench)";
     return m;
   };
 
   std::uint32_t imu_seq = 0;
   std::uint32_t alt_seq = 0;
   std::uint32_t vel_seq = 0;
-  std::uint64_t steps = 0;
-  std::uint64_t errors = 0;
-  std::vector<msg::TruthState> truths;
-  std::vector<msg::SimClock> clocks;
-  while (!shutdown.requested() && !stop) {
-    waker.wait_for([&] { return shutdown.requested() || truth_r.queued() > 0 || control_r.queued() > 0; }, 100ms);
-    poll_control();
-    if (heartbeat.state() != msg::PROC_RUNNING) {
-      const std::string m = missing();
-      heartbeat.set_state(m.empty() ? msg::PROC_READY : msg::PROC_STARTING, m.empty() ? "" : "waiting for" + m);
+  std::atomic<std::uint64_t> steps{0};
+  std::atomic<std::uint64_t> errors{0};
+  std::atomic<std::int64_t> done_ns{-1};  // newest truth answered
+  // Each truth sample is answered as it arrives, in the DDS receive thread (no hand-over to
+  // this thread: one wake-up per sample less on the lockstep's critical path). The core is
+  // touched only there; this thread reports health and watches for the end.
+  const auto answer = [&](const msg::TruthState& m) {
+    const std::int64_t t_ns = m.header().sim_time_ns();
+    const std::uint64_t rejected_before = core.rejected_inputs();
+    const Outputs out = core.step(t_ns, to_core(m));
+    if (core.rejected_inputs() != rejected_before) {
+      errors.fetch_add(1);
+      spdlog::warn("rejected TruthState seq {} at t = {} ns (non-finite or out of sequence)", m.header().seq(), t_ns);
     }
-    clocks.clear();
-    clock_r.take_all(clocks);
-    truths.clear();
-    truth_r.take_all(truths);
-    for (const auto& m : truths) {
-      heartbeat.set_state(msg::PROC_RUNNING);
-      const std::int64_t t_ns = m.header().sim_time_ns();
-      const std::uint64_t rejected_before = core.rejected_inputs();
-      const Outputs out = core.step(t_ns, to_core(m));
-      if (core.rejected_inputs() != rejected_before) {
-        ++errors;
-        spdlog::warn("rejected TruthState seq {} at t = {} ns (non-finite or out of sequence)", m.header().seq(), t_ns);
-      }
-      bool ok = true;
-      if (out.altimeter) {
-        msg::AltimeterSample a;
-        a.sensor("altimeter");
-        stamp(a.header(), out.altimeter->t_ns, ++alt_seq);
-        a.range_m(out.altimeter->range_m);
-        a.beam_B(to_array(out.altimeter->beam_B));
-        a.valid(out.altimeter->valid);
-        a.status(out.altimeter->status);
-        a.contact(out.altimeter->contact);
-        ok = alt_w.write(a) && ok;
-      }
-      if (out.velocimeter) {
-        msg::VelocimeterSample v;
-        v.sensor("velocimeter");
-        stamp(v.header(), out.velocimeter->t_ns, ++vel_seq);
-        v.v_rel_B_mps(to_array(out.velocimeter->v_rel_B_mps));
-        v.valid(out.velocimeter->valid);
-        v.status(out.velocimeter->status);
-        v.beam_los_mps(out.velocimeter->beam_los_mps);
-        v.beam_valid_mask(out.velocimeter->beam_valid_mask);
-        ok = vel_w.write(v) && ok;
-      }
-      if (out.imu) {
-        msg::ImuSample s;
-        s.sensor(sc.sensors.imu);
-        stamp(s.header(), out.imu->t_ns, ++imu_seq);
-        s.interval_ns(out.imu->interval_ns);
-        s.dv_B_mps(to_array(out.imu->dv_B_mps));
-        s.dtheta_B_rad(to_array(out.imu->dtheta_B_rad));
-        s.compensated(out.imu->compensated);
-        s.status(out.imu->status);
-        ok = imu_w.write(s) && ok;
-      }
-      if (!ok) {
-        ++errors;
-        spdlog::error("write refused at t = {} ns", t_ns);
-      }
-      ++steps;
+    bool ok = true;
+    // The IMU first: guidance waits for it at every cycle (the lockstep's critical path).
+    if (out.imu) {
+      msg::ImuSample s;
+      s.sensor(sc.sensors.imu);
+      stamp(s.header(), out.imu->t_ns, ++imu_seq);
+      s.interval_ns(out.imu->interval_ns);
+      s.dv_B_mps(to_array(out.imu->dv_B_mps));
+      s.dtheta_B_rad(to_array(out.imu->dtheta_B_rad));
+      s.compensated(out.imu->compensated);
+      s.status(out.imu->status);
+      ok = imu_w.write(s) && ok;
     }
-    heartbeat.tick(steps, 0, errors, truths.empty() ? 0 : truths.back().header().sim_time_ns());
+    if (out.altimeter) {
+      msg::AltimeterSample a;
+      a.sensor("altimeter");
+      stamp(a.header(), out.altimeter->t_ns, ++alt_seq);
+      a.range_m(out.altimeter->range_m);
+      a.beam_B(to_array(out.altimeter->beam_B));
+      a.valid(out.altimeter->valid);
+      a.status(out.altimeter->status);
+      a.contact(out.altimeter->contact);
+      ok = alt_w.write(a) && ok;
+    }
+    if (out.velocimeter) {
+      msg::VelocimeterSample v;
+      v.sensor("velocimeter");
+      stamp(v.header(), out.velocimeter->t_ns, ++vel_seq);
+      v.v_rel_B_mps(to_array(out.velocimeter->v_rel_B_mps));
+      v.valid(out.velocimeter->valid);
+      v.status(out.velocimeter->status);
+      v.beam_los_mps(out.velocimeter->beam_los_mps);
+      v.beam_valid_mask(out.velocimeter->beam_valid_mask);
+      ok = vel_w.write(v) && ok;
+    }
+    if (!ok) {
+      errors.fetch_add(1);
+      spdlog::error("write refused at t = {} ns", t_ns);
+    }
+    done_ns.store(std::max(done_ns.load(), t_ns));
+    steps.fetch_add(1);
+  };
+  truth_r.wake_from(std::numeric_limits<std::int64_t>::max());  // wake this thread only for the end
+  truth_r.set_handler(answer);
+  if (lockstep.await_start(missing)) {
+    heartbeat.set_state(msg::PROC_RUNNING);
   }
+  const auto answered_the_end = [&] {
+    const auto end = control.stop_at_ns();
+    if (!end) {
+      return false;
+    }
+    truth_r.wake_from(*end);  // STOP named the last instant: wake when its truth is answered
+    return done_ns.load() >= *end;
+  };
+  while (!lockstep.finished(done_ns.load())) {
+    lockstep.await(answered_the_end, 100ms);
+    heartbeat.tick(steps.load(), 0, errors.load(), done_ns.load());
+  }
+  truth_r.set_handler({});
   heartbeat.set_state(msg::PROC_STOPPING);
-  imu_w.wait_for_acks(5.0);
-  alt_w.wait_for_acks(5.0);
-  vel_w.wait_for_acks(5.0);
-  spdlog::info("imu stopped: {} truth samples, {} errors", steps, errors);
-  return kExitOk;
+  const int rc = lockstep.exit_code(dds::unacknowledged(dds::kAckTimeoutS, imu_w, alt_w, vel_w));
+  spdlog::info("imu stopped: {} truth samples, {} errors", steps.load(), errors.load());
+  return rc;
 }
 
 }  // namespace lunar::imu

@@ -88,38 +88,40 @@ int run_monitor_node(const dds::ServiceOptions& opts) {
   dds::Participant participant(
       {dds::resolve_domain_id(opts.domain_id), opts.profiles_file, "lunar_participant", "monitor"});
   const std::string rprof = opts.realtime ? "lunar_realtime_reader" : "lunar_record_reader";
+  // The readers wake no one: the monitor drains them every 50 ms, off the lockstep's critical
+  // path (a wake-up per sample cost the bench one context switch per sample).
   std::vector<std::unique_ptr<Channel>> data;  // the streams of the run digest
   data.push_back(
-      std::make_unique<TypedChannel<msg::SimClock>>(participant, rprof, &waker, mcap, msg::idl::k_clock, true));
+      std::make_unique<TypedChannel<msg::SimClock>>(participant, rprof, nullptr, mcap, msg::idl::k_clock, true));
   auto truth =
-      std::make_unique<TypedChannel<msg::TruthState>>(participant, rprof, &waker, mcap, msg::idl::k_truth, true);
+      std::make_unique<TypedChannel<msg::TruthState>>(participant, rprof, nullptr, mcap, msg::idl::k_truth, true);
   truth->observe = [&trajectory](const msg::TruthState& s) {
     trajectory.add(s.header().sim_time_ns(), vec_from_array(s.r_I_m()), vec_from_array(s.v_I_mps()));
   };
   data.push_back(std::move(truth));
   data.push_back(
-      std::make_unique<TypedChannel<msg::ImuSample>>(participant, rprof, &waker, mcap, msg::idl::k_sensors, true));
-  data.push_back(std::make_unique<TypedChannel<msg::AltimeterSample>>(participant, rprof, &waker, mcap,
+      std::make_unique<TypedChannel<msg::ImuSample>>(participant, rprof, nullptr, mcap, msg::idl::k_sensors, true));
+  data.push_back(std::make_unique<TypedChannel<msg::AltimeterSample>>(participant, rprof, nullptr, mcap,
                                                                       msg::idl::k_sensors, true));
-  data.push_back(std::make_unique<TypedChannel<msg::VelocimeterSample>>(participant, rprof, &waker, mcap,
+  data.push_back(std::make_unique<TypedChannel<msg::VelocimeterSample>>(participant, rprof, nullptr, mcap,
                                                                         msg::idl::k_sensors, true));
   data.push_back(
-      std::make_unique<TypedChannel<msg::ThrustCommand>>(participant, rprof, &waker, mcap, msg::idl::k_guidance, true));
+      std::make_unique<TypedChannel<msg::ThrustCommand>>(participant, rprof, nullptr, mcap, msg::idl::k_guidance, true));
   data.push_back(
-      std::make_unique<TypedChannel<msg::NavState>>(participant, rprof, &waker, mcap, msg::idl::k_guidance, true));
-  data.push_back(std::make_unique<TypedChannel<msg::GuidanceStatus>>(participant, rprof, &waker, mcap,
+      std::make_unique<TypedChannel<msg::NavState>>(participant, rprof, nullptr, mcap, msg::idl::k_guidance, true));
+  data.push_back(std::make_unique<TypedChannel<msg::GuidanceStatus>>(participant, rprof, nullptr, mcap,
                                                                      msg::idl::k_guidance, true));
-  data.push_back(std::make_unique<TypedChannel<msg::TouchdownReport>>(participant, "lunar_control_reader", &waker, mcap,
+  data.push_back(std::make_unique<TypedChannel<msg::TouchdownReport>>(participant, "lunar_control_reader", nullptr, mcap,
                                                                       msg::idl::k_bench, true));
   // Control and heartbeats are recorded but carry run ids and wall time: not in the digest.
-  TypedChannel<msg::BenchControl> control(participant, "lunar_control_reader", &waker, mcap, msg::idl::k_bench, false);
-  TypedChannel<msg::HandoverState> handover(participant, "lunar_control_reader", &waker, mcap, msg::idl::k_handover,
+  TypedChannel<msg::BenchControl> control(participant, "lunar_control_reader", nullptr, mcap, msg::idl::k_bench, false);
+  TypedChannel<msg::HandoverState> handover(participant, "lunar_control_reader", nullptr, mcap, msg::idl::k_handover,
                                             false);
-  TypedChannel<msg::Heartbeat> heartbeats(participant, "lunar_heartbeat_reader", &waker, mcap, msg::idl::k_bench,
+  TypedChannel<msg::Heartbeat> heartbeats(participant, "lunar_heartbeat_reader", nullptr, mcap, msg::idl::k_bench,
                                           false);
   // The CAN bridge's statistics (only when a board flies on CAN): recorded, not in the digest
   // (they carry wall-clock rates and latencies).
-  TypedChannel<msg::CanBridgeStats> can_stats(participant, "lunar_realtime_reader", &waker, mcap, msg::idl::k_hil,
+  TypedChannel<msg::CanBridgeStats> can_stats(participant, "lunar_realtime_reader", nullptr, mcap, msg::idl::k_hil,
                                               false);
   dds::HeartbeatPublisher heartbeat(participant, "monitor", &waker);
 

@@ -3,11 +3,17 @@
 #include <spdlog/spdlog.h>
 
 #include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <optional>
 #include <thread>
 
+#include "lunar/common/duration_stats.hpp"
 #include "lunar/common/errors.hpp"
 #include "lunar/common/schedule.hpp"
 #include "lunar/dds/endpoints.hpp"
+#include "lunar/dds/lockstep.hpp"
 #include "lunar/dds/shutdown.hpp"
 #include "lunar/plant/plant_core.hpp"
 
@@ -76,6 +82,39 @@ bool to_core(const msg::ThrustCommand& m, Command& c) {
   return true;
 }
 
+/// Real time: the step timing over the run, in the log and in OUT/plant_timing.json (read by
+/// tests/bench/bench_realtime): how late each step started against its deadline, and the
+/// period from one step's start to the next, against the bus step.
+void write_realtime_timing(const std::string& out_dir, std::int64_t bus_step_ns, std::uint64_t steps,
+                           std::uint64_t overruns, std::uint64_t late_samples, const DurationStats& lateness,
+                           const DurationStats& period) {
+  spdlog::info("real-time steps: {} of {} us; start late by p50 {:.0f} us, p99 {:.0f} us, max {:.0f} us; period "
+               "p50 {:.0f} us, p99 {:.0f} us, max {:.0f} us; {} overruns",
+               steps, bus_step_ns / 1000, lateness.percentile_us(50), lateness.percentile_us(99), lateness.max_us(),
+               period.percentile_us(50), period.percentile_us(99), period.max_us(), overruns);
+  if (out_dir.empty()) {
+    return;
+  }
+  nlohmann::json j;
+  j["bus_step_us"] = static_cast<double>(bus_step_ns) / 1000.0;
+  j["steps"] = steps;
+  j["overruns"] = overruns;
+  j["late_samples"] = late_samples;
+  j["start_lateness_us"] = {{"p50", lateness.percentile_us(50)},
+                            {"p99", lateness.percentile_us(99)},
+                            {"max", lateness.max_us()}};
+  j["period_us"] = {{"p1", period.percentile_us(1)},
+                    {"p50", period.percentile_us(50)},
+                    {"p99", period.percentile_us(99)},
+                    {"max", period.max_us()}};
+  const std::filesystem::path file = std::filesystem::path(out_dir) / "plant_timing.json";
+  std::ofstream out(file);
+  out << j.dump(2) << "\n";
+  if (!out) {
+    spdlog::error("{}: cannot write", file.string());
+  }
+}
+
 }  // namespace
 
 int run_plant_node(const dds::ServiceOptions& opts) {
@@ -90,11 +129,18 @@ int run_plant_node(const dds::ServiceOptions& opts) {
   const std::string rprof = opts.realtime ? "lunar_realtime_reader" : "lunar_lockstep_reader";
   dds::Writer<msg::SimClock> clock_w(participant, wprof, &waker);
   dds::Writer<msg::TruthState> truth_w(participant, wprof, &waker);
+  // The bench's progress line: truth every 100 ms of wall time and at the end (not recorded).
+  dds::ProgressWriter<msg::TruthState> progress_w(participant, dds::kTruthProgressTopic, &waker);
   dds::Writer<msg::TouchdownReport> touchdown_w(participant, "lunar_control_writer", &waker);
   dds::Reader<msg::ThrustCommand> cmd_r(participant, rprof, &waker);
-  dds::Reader<msg::ImuSample> imu_r(participant, rprof, &waker);
-  dds::Reader<msg::BenchControl> control_r(participant, "lunar_control_reader", &waker);
+  // Real time only: the IMU's samples, to count the late ones (lockstep waits for no sensor).
+  std::optional<dds::Reader<msg::ImuSample>> imu_r;
+  if (opts.realtime) {
+    imu_r.emplace(participant, rprof, &waker);
+  }
   dds::HeartbeatPublisher heartbeat(participant, "plant", &waker);
+  dds::RunControl control(participant, opts.run_id, &waker);
+  dds::Lockstep lockstep(waker, shutdown, control, heartbeat, dds::Lockstep::Role::kTimeSource);
 
   std::uint32_t clock_seq = 0;
   std::uint32_t truth_seq = 0;
@@ -102,39 +148,17 @@ int run_plant_node(const dds::ServiceOptions& opts) {
   std::uint64_t overruns = 0;
   std::uint64_t late_samples = 0;  // real time: a due sample not there when its step started
   std::uint64_t errors = 0;
-  bool started = false;
-  bool stop = false;
-  std::vector<msg::BenchControl> controls;
-  const auto poll_control = [&] {
-    controls.clear();
-    control_r.take_all(controls);
-    for (const auto& c : controls) {
-      if (opts.run_id != 0 && c.run_id() != opts.run_id) {
-        continue;
-      }
-      started = started || c.command() == msg::CMD_START;
-      stop = stop || c.command() == msg::CMD_STOP;
-    }
-  };
   const auto missing = [&]() -> std::string {
     std::string m;
     if (truth_w.matched() < 2) m += " TruthState readers (imu, monitor)";
     if (clock_w.matched() < 1) m += " SimClock readers";
     if (cmd_r.matched() < 1) m += " ThrustCommand writer (guidance)";
-    if (imu_r.matched() < 1) m += " ImuSample writer (imu)";
-    if (control_r.matched() < 1) m += " BenchControl writer (bench)";
+    if (imu_r && imu_r->matched() < 1) m += " ImuSample writer (imu)";
+    if (control.matched() < 1) m += " BenchControl writer (bench)";
     return m;
   };
 
-  // Discovery: READY once every endpoint matched; then wait for START.
-  while (!shutdown.requested() && !started && !stop) {
-    const std::string m = missing();
-    heartbeat.set_state(m.empty() ? msg::PROC_READY : msg::PROC_STARTING, m.empty() ? "" : "waiting for" + m);
-    heartbeat.tick(0, 0, 0, 0);
-    poll_control();
-    waker.wait_for([&] { return shutdown.requested() || control_r.queued() > 0; }, 100ms);
-  }
-
+  const bool started = lockstep.await_start(missing);
   const auto publish = [&](msg::RunState state) {
     const Truth& t = core.truth();
     msg::SimClock c;
@@ -145,17 +169,21 @@ int run_plant_node(const dds::ServiceOptions& opts) {
     c.bus_step_ns(sched.bus_step_ns());
     c.state(state);
     c.lockstep(!opts.realtime);
-    bool ok = clock_w.write(c);
+    // The truth first: the sensors wait for it (the lockstep's critical path), the clock only
+    // the recorder. (Holding a cycle's samples back to write them together was measured: it
+    // cost more CPU and no speed; tests/bench/README.md.)
     msg::TruthState m = to_msg(t, sc.vehicle.name, ++truth_seq);
-    ok = truth_w.write(m) && ok;
+    bool ok = truth_w.write(m);
+    ok = clock_w.write(c) && ok;
     if (!ok) {
       ++errors;
       spdlog::error("write refused at step {} (a reader stopped acknowledging)", steps);
     }
+    progress_w.offer(m, state != msg::RUN_RUNNING);
   };
 
   int exit_code = kExitOk;
-  if (started && !shutdown.requested()) {
+  if (started) {
     heartbeat.set_state(msg::PROC_RUNNING);
     spdlog::info("run started: {} mode, bus step {} ns", opts.realtime ? "real-time" : "lockstep", sched.bus_step_ns());
     Command cmd;  // engine off until guidance commands otherwise
@@ -166,9 +194,7 @@ int run_plant_node(const dds::ServiceOptions& opts) {
     std::vector<msg::ImuSample> imus;
     const auto drain = [&] {
       cmds.clear();
-      imus.clear();
       cmd_r.take_all(cmds);
-      imu_r.take_all(imus);
       for (const auto& c : cmds) {
         Command parsed;
         if (c.header().sim_time_ns() <= last_cmd_ns) {
@@ -183,73 +209,82 @@ int run_plant_node(const dds::ServiceOptions& opts) {
         cmd = parsed;
         last_cmd_ns = c.header().sim_time_ns();
       }
-      for (const auto& s : imus) {
-        last_imu_ns = std::max(last_imu_ns, s.header().sim_time_ns());
+      if (imu_r) {
+        imus.clear();
+        imu_r->take_all(imus);
+        for (const auto& s : imus) {
+          last_imu_ns = std::max(last_imu_ns, s.header().sim_time_ns());
+        }
       }
     };
     const auto wall0 = std::chrono::steady_clock::now();
+    struct {
+      DurationStats lateness_ns;  // step start minus its deadline
+      DurationStats period_ns;    // from one step's start to the next
+      std::chrono::steady_clock::time_point previous_start;
+    } timing;
     const auto lockstep_timeout = std::chrono::duration_cast<std::chrono::nanoseconds>(
         std::chrono::duration<double>(opts.lockstep_timeout_s));
     publish(msg::RUN_RUNNING);
-    // Lockstep: returns once every participant due at t_k answered (false: stalled or stopped).
-    const auto await_answers = [&](std::int64_t t_k) -> bool {
-      const bool need_imu = sched.imu_due(t_k);
-      const bool need_cmd = sched.guidance_due(t_k);
-      const bool answered = waker.wait_for(
-          [&] {
-            drain();
-            poll_control();
-            return shutdown.requested() || stop ||
-                   ((!need_imu || last_imu_ns >= t_k) && (!need_cmd || last_cmd_ns >= t_k));
-          },
-          lockstep_timeout);
-      if (!answered) {
-        const std::string who = (need_imu && last_imu_ns < t_k)
-                                    ? "ImuSample from lunar-imu"
-                                    : "ThrustCommand from the flight computer (lunar-guidance or lunar-can-bridge)";
-        spdlog::error("lockstep stalled at step {} (t = {} ns): no {} within {} s", steps, t_k, who,
-                      opts.lockstep_timeout_s);
-        heartbeat.set_state(msg::PROC_FAILED, "lockstep stalled: no " + who);
-        exit_code = kExitServiceFailed;
-      }
-      return answered && !shutdown.requested() && !stop;
-    };
-    while (!shutdown.requested() && !stop) {
+    while (!lockstep.ended()) {
       const std::int64_t t_k = core.truth().t_ns;
       if (!opts.realtime) {
-        if (!await_answers(t_k)) {
+        // Lockstep: only the command of a due guidance step is waited for, before the plant
+        // integrates past it; the sensors and the rest of the bus steps run ahead freely.
+        if (sched.guidance_due(t_k)) {
+          cmd_r.wake_from(t_k);
+          const auto w = lockstep.await([&] { drain(); return last_cmd_ns >= t_k; }, lockstep_timeout);
+          if (w == dds::Lockstep::Wait::kTimedOut) {
+            const std::string who = "ThrustCommand from the flight computer (lunar-guidance or lunar-can-bridge)";
+            spdlog::error("lockstep stalled at step {} (t = {} ns): no {} within {} s", steps, t_k, who,
+                          opts.lockstep_timeout_s);
+            heartbeat.set_state(msg::PROC_FAILED, "lockstep stalled: no " + who);
+            exit_code = kExitServiceFailed;
+            break;
+          }
+          if (w == dds::Lockstep::Wait::kEnded) {
+            break;
+          }
+        } else if (shutdown.requested()) {
           break;
         }
       } else {
         // Real time: the next step starts on the wall clock whatever arrived.
         const auto deadline = wall0 + std::chrono::nanoseconds(t_k + sched.bus_step_ns());
-        waker.wait_for([&] { drain(); poll_control(); return shutdown.requested() || stop; },
-                       deadline - std::chrono::steady_clock::now());
-        if (std::chrono::steady_clock::now() > deadline + std::chrono::nanoseconds(sched.bus_step_ns())) {
+        lockstep.await([&] { drain(); return false; }, deadline - std::chrono::steady_clock::now());
+        const auto started_at = std::chrono::steady_clock::now();
+        if (started_at > deadline + std::chrono::nanoseconds(sched.bus_step_ns())) {
           ++overruns;
         }
+        // The step's timing: how late it starts against its deadline, and its period.
+        timing.lateness_ns.add((started_at - deadline).count());
+        if (steps > 0) {
+          timing.period_ns.add((started_at - timing.previous_start).count());
+        }
+        timing.previous_start = started_at;
         if ((sched.guidance_due(t_k) && last_cmd_ns < t_k) || (sched.imu_due(t_k) && last_imu_ns < t_k)) {
           ++late_samples;
         }
-      }
-      if (shutdown.requested() || stop) {
-        break;
+        if (lockstep.ended()) {
+          break;
+        }
       }
       core.step(t_k + sched.bus_step_ns(), cmd);
       ++steps;
       heartbeat.tick(steps, overruns, errors + late_samples, core.truth().t_ns);
       if (core.end()) {
+        // The services process every input up to this instant before they leave: STOP names it.
         publish(msg::RUN_FINISHED);
-        // The final step is answered like every other, so every run ends on the same samples.
-        if (!opts.realtime && !await_answers(core.truth().t_ns) && exit_code != kExitOk) {
-          break;
-        }
         msg::TouchdownReport r = to_msg(*core.end(), core.truth().t_ns, 1);
         touchdown_w.write(r);
         spdlog::info("run ended at t = {:.3f} s after {} steps", core.end()->time_s, steps);
         break;
       }
       publish(msg::RUN_RUNNING);
+    }
+    if (opts.realtime) {
+      write_realtime_timing(opts.out_dir, sched.bus_step_ns(), steps, overruns, late_samples, timing.lateness_ns,
+                            timing.period_ns);
     }
     errors += late_samples + core.counters().rejected_commands;
     if (core.counters().throttle_limited > 0) {
@@ -259,13 +294,14 @@ int run_plant_node(const dds::ServiceOptions& opts) {
 
   heartbeat.set_state(exit_code == kExitOk ? msg::PROC_STOPPING : msg::PROC_FAILED);
   // Wait for STOP, then make sure every reader has every sample before the entities go.
-  while (!shutdown.requested() && !stop) {
+  while (!lockstep.ended()) {
     heartbeat.tick(steps, overruns, errors, core.truth().t_ns);
-    waker.wait_for([&] { poll_control(); return shutdown.requested() || stop; }, 200ms);
+    lockstep.await([] { return false; }, 200ms);
   }
-  truth_w.wait_for_acks(5.0);
-  clock_w.wait_for_acks(5.0);
-  touchdown_w.wait_for_acks(5.0);
+  if (const int rc = lockstep.exit_code(dds::unacknowledged(dds::kAckTimeoutS, truth_w, clock_w, touchdown_w));
+      rc != kExitOk && exit_code == kExitOk) {
+    exit_code = rc;
+  }
   spdlog::info("plant stopped: {} steps, {} overruns, {} late samples, {} errors", steps, overruns, late_samples,
                errors);
   return exit_code;

@@ -40,7 +40,8 @@ class FakeTransport final : public BenchTransport {
                  std::int64_t sim_time_ns = 0) {
     heartbeats_.push_back({process, state, info, steps, 0, sim_time_ns});
   }
-  void end_report(const Touchdown& t) { end_report_ = t; }
+  /// The plant's end report: the touchdown, and its last instant (the bus step it ended on).
+  void end_report(const Touchdown& t, std::int64_t last_ns) { end_report_ = EndReport{t, last_ns}; }
   void truth(const TruthProgress& t) { truth_ = t; }
   void phase(const std::string& p) { phase_ = p; }
   void request_shutdown() { shutdown_ = true; }
@@ -77,7 +78,7 @@ class FakeTransport final : public BenchTransport {
     out.insert(out.end(), heartbeats_.begin(), heartbeats_.end());
     heartbeats_.clear();
   }
-  std::optional<Touchdown> poll_end_report() override { return take(end_report_); }
+  std::optional<EndReport> poll_end_report() override { return take(end_report_); }
   std::optional<TruthProgress> poll_truth() override { return take(truth_); }
   std::optional<std::string> poll_phase() override { return take(phase_); }
   void wait_for(double seconds, WakeOn wake) override {
@@ -109,7 +110,7 @@ class FakeTransport final : public BenchTransport {
   FakeClock& clock_;
   std::vector<std::pair<double, std::function<void()>>> script_;
   std::vector<ServiceHeartbeat> heartbeats_;
-  std::optional<Touchdown> end_report_;
+  std::optional<EndReport> end_report_;
   std::optional<TruthProgress> truth_;
   std::optional<std::string> phase_;
   bool shutdown_ = false;
@@ -177,8 +178,8 @@ struct FakeBench {
       td.horizontal_speed_mps = 0.05;
       td.tilt_deg = 0.5;
       td.miss_distance_m = 2.0;
-      td.time_s = 19.0;
-      transport.end_report(td);
+      td.time_s = 19.0;  // contact within the bus step that ends at 19.005 s
+      transport.end_report(td, 19'005'000'000LL);
     });
   }
   std::vector<ControlCommand> sent_commands() const {
@@ -258,6 +259,8 @@ TEST(BenchRunTest, NominalRunSendsTimelineThenStartThenStopAndLands) {
   }
   EXPECT_DOUBLE_EQ(sent[2].first, 1.0);
   EXPECT_DOUBLE_EQ(sent[3].first, 1.5);
+  // STOP names the plant's last instant: the services process every input up to it and leave
+  EXPECT_EQ(sent[3].second.sim_time_ns, 19'005'000'000LL);
   // the verdict, the plant's final heartbeat as authority on steps and sim time, every exit code
   EXPECT_EQ(rc, kExitOk);
   EXPECT_EQ(b.s.verdict, Verdict::kLanded);
@@ -352,6 +355,7 @@ TEST(BenchRunTest, AFailedHeartbeatEndsTheRunNamingTheService) {
   EXPECT_EQ(b.s.message, "lunar-guidance failed: IMU watchdog: no sample for 0.5 s");
   EXPECT_EQ(b.sent_commands(), (std::vector<ControlCommand>{ControlCommand::kStart, ControlCommand::kStop}));
   EXPECT_NEAR(b.transport.sent[1].first, 2.0, 1e-9);
+  EXPECT_EQ(b.transport.sent[1].second.sim_time_ns, 0);  // no end: the services leave at once
   EXPECT_EQ(b.exit_codes(), (std::vector<std::optional<int>>{0, 0, 0, 1}));
   EXPECT_FALSE(b.s.touchdown);
 }

@@ -9,7 +9,11 @@
 #include <fastrtps/rtps/common/SerializedPayload.h>
 
 #include <atomic>
+#include <chrono>
+#include <cstdint>
 #include <deque>
+#include <functional>
+#include <limits>
 #include <mutex>
 #include <string>
 #include <vector>
@@ -26,7 +30,7 @@ class Writer : private eprosima::fastdds::dds::DataWriterListener {
  public:
   Writer(Participant& p, const std::string& profile, Waker* waker = nullptr,
          const std::string& topic_name = TopicTraits<T>::kName)
-      : participant_(p), waker_(waker) {
+      : participant_(p), waker_(waker), topic_name_(topic_name) {
     auto* topic = p.topic(topic_name, eprosima::fastdds::dds::TypeSupport(new typename TopicTraits<T>::PubSubType()));
     writer_ = p.publisher()->create_datawriter_with_profile(topic, profile, this);
     if (writer_ == nullptr) {
@@ -47,6 +51,7 @@ class Writer : private eprosima::fastdds::dds::DataWriterListener {
 
   /// Number of readers currently matched.
   int matched() const { return matched_.load(); }
+  const std::string& topic_name() const { return topic_name_; }
 
   /// Waits until every matched reliable reader acknowledged every sample; false on timeout.
   bool wait_for_acks(double timeout_s) {
@@ -67,9 +72,22 @@ class Writer : private eprosima::fastdds::dds::DataWriterListener {
 
   Participant& participant_;
   Waker* waker_;
+  std::string topic_name_;
   eprosima::fastdds::dds::DataWriter* writer_ = nullptr;
   std::atomic<int> matched_{0};
 };
+
+/// The end of a service: waits until every matched reader (the recorder among them) has
+/// acknowledged every sample of each writer, up to timeout_s each. Returns the topics not
+/// acknowledged in time, comma-separated ("" when all were): their last samples may be missing
+/// from the recording, which fails the run.
+template <class... W>
+std::string unacknowledged(double timeout_s, W&... writers) {
+  std::string missing;
+  ((writers.wait_for_acks(timeout_s) ? void() : void(missing += (missing.empty() ? "" : ", ") + writers.topic_name())),
+   ...);
+  return missing;
+}
 
 /// Reader of one topic type T: samples are taken in the listener into a queue the node drains.
 template <class T>
@@ -130,6 +148,23 @@ class Reader : private eprosima::fastdds::dds::DataReaderListener {
     return queue_.size();
   }
 
+  /// Hands every sample from now on to handler in the DDS receive thread instead of queueing
+  /// it: a service whose whole work is to answer each sample (the sensor emulator) then costs
+  /// no wake-up of its own thread per sample. The handler runs under the reader's lock, one
+  /// sample at a time; set it before the writers match (nothing is queued after).
+  void set_handler(std::function<void(T&)> handler) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    handler_ = std::move(handler);
+  }
+
+  /// Wakes the waker only for samples stamped at or after t_ns (header().sim_time_ns()): a
+  /// node waiting for the sample of one instant is not woken by the earlier ones it does not
+  /// need yet. Every sample is queued whatever the threshold. Set it before checking the queue
+  /// (the Waker's generation then catches a sample arriving in between).
+  void wake_from(std::int64_t t_ns) { wake_from_ns_.store(t_ns, std::memory_order_release); }
+  /// Wakes the waker for every sample (the default).
+  void wake_always() { wake_from(std::numeric_limits<std::int64_t>::min()); }
+
   /// Number of writers currently matched.
   int matched() const { return matched_.load(); }
   /// Total samples received.
@@ -139,17 +174,21 @@ class Reader : private eprosima::fastdds::dds::DataReaderListener {
   void on_data_available(eprosima::fastdds::dds::DataReader* reader) override {
     T sample;
     eprosima::fastdds::dds::SampleInfo info;
-    bool any = false;
+    bool wake = false;
     while (reader->take_next_sample(&sample, &info) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
       if (!info.valid_data) {
         continue;
       }
+      wake = wake || sample.header().sim_time_ns() >= wake_from_ns_.load(std::memory_order_acquire);
       std::lock_guard<std::mutex> lock(mutex_);
-      queue_.push_back(sample);
       received_.fetch_add(1);
-      any = true;
+      if (handler_) {
+        handler_(sample);
+        continue;
+      }
+      queue_.push_back(std::move(sample));
     }
-    if (any && waker_ != nullptr) {
+    if (wake && waker_ != nullptr) {
       waker_->notify();
     }
   }
@@ -166,8 +205,36 @@ class Reader : private eprosima::fastdds::dds::DataReaderListener {
   eprosima::fastdds::dds::DataReader* reader_ = nullptr;
   std::mutex mutex_;
   std::deque<T> queue_;
+  std::function<void(T&)> handler_;
   std::atomic<int> matched_{0};
   std::atomic<std::uint64_t> received_{0};
+  std::atomic<std::int64_t> wake_from_ns_{std::numeric_limits<std::int64_t>::min()};
+};
+
+/// A best-effort copy of a stream for progress displays (the bench's progress line) on a topic
+/// of its own: at most one sample per period of wall time, plus every sample offered as a
+/// change (a phase change, the last state). The full stream goes to its own topic every step:
+/// a display has no business being sent a sample per bus step.
+template <class T>
+class ProgressWriter {
+ public:
+  ProgressWriter(Participant& p, const std::string& topic_name, Waker* waker,
+                 std::chrono::nanoseconds period = std::chrono::milliseconds(100))
+      : writer_(p, "lunar_realtime_writer", waker, topic_name), period_(period) {}
+
+  /// Writes sample when it is a change or the period passed since the last one written.
+  void offer(T& sample, bool change) {
+    const auto now = std::chrono::steady_clock::now();
+    if (change || now - last_ >= period_) {
+      last_ = now;
+      writer_.write(sample);
+    }
+  }
+
+ private:
+  Writer<T> writer_;
+  std::chrono::nanoseconds period_;
+  std::chrono::steady_clock::time_point last_{};
 };
 
 /// Plain-CDR bytes of a sample, exactly as its PubSubType puts them on the wire (with the

@@ -39,4 +39,11 @@ LUNAR_DDS_TOPIC(CanBridgeStats, "lunar/CanBridgeStats")
 
 #undef LUNAR_DDS_TOPIC
 
+/// The plant's truth for progress displays: at most every 100 ms of wall time and the last
+/// state, best effort (TruthState itself goes out every bus step).
+inline constexpr const char* kTruthProgressTopic = "lunar/progress/TruthState";
+/// The flight computer's status for progress displays: at most every 100 ms of wall time and at
+/// every phase change, best effort (GuidanceStatus itself goes out every guidance cycle).
+inline constexpr const char* kStatusProgressTopic = "lunar/progress/GuidanceStatus";
+
 }  // namespace lunar::dds

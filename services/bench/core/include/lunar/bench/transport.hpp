@@ -44,6 +44,12 @@ struct TruthProgress {
   double speed_mps = 0.0;  ///< speed relative to the surface [m/s]
 };
 
+/// The plant's end-of-run report.
+struct EndReport {
+  Touchdown touchdown;
+  std::int64_t sim_time_ns = 0;  ///< the plant's last instant (its last truth sample) [ns]
+};
+
 /// What ends a BenchTransport::wait_for early, besides a shutdown request.
 enum class WakeOn { kHeartbeat, kEndReport };
 
@@ -63,7 +69,7 @@ class BenchTransport {
   /// Appends every heartbeat received, oldest first.
   virtual void poll_heartbeats(std::vector<ServiceHeartbeat>& out) = 0;
   /// The newest end-of-run report (touchdown, time limit, propellant exhausted), if any arrived.
-  virtual std::optional<Touchdown> poll_end_report() = 0;
+  virtual std::optional<EndReport> poll_end_report() = 0;
   /// The newest truth sample, if any arrived.
   virtual std::optional<TruthProgress> poll_truth() = 0;
   /// The newest guidance phase name (lunar::guidance::phase_name), if any status arrived.

@@ -1,0 +1,195 @@
+// The raw Fast DDS baseline of the lockstep: a ping-pong between two processes with samples of
+// the bench's sizes and the bench's lockstep QoS (deploy/profiles, lunar_lockstep_writer/_reader),
+// without any of the bench's logic: the ping process writes a TruthState (the plant's sample,
+// the largest of a bus step), the pong process answers each with a ThrustCommand (the flight
+// computer's), and each side blocks in DataReader::wait_for_unread_message between samples.
+// Prints JSON: round-trip times (median, p90, p99) and the one-way hop (half the median).
+//
+// usage: bench_dds_pingpong [--profiles FILE] [--domain N] [--count N] [--warmup N]
+//        (forks the pong process itself; --role pong is that child)
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "lunar/dds/endpoints.hpp"
+#include "lunar/dds/participant.hpp"
+#include "lunar/dds/topics.hpp"
+
+namespace {
+
+using namespace eprosima::fastdds::dds;
+using eprosima::fastrtps::types::ReturnCode_t;
+
+struct Options {
+  std::string profiles;
+  int domain = 61;
+  int count = 20000;
+  int warmup = 500;
+  std::string role = "ping";
+};
+
+template <class T>
+DataWriter* make_writer(lunar::dds::Participant& p, const std::string& topic) {
+  auto* t = p.topic(topic, TypeSupport(new typename lunar::dds::TopicTraits<T>::PubSubType()));
+  DataWriter* w = p.publisher()->create_datawriter_with_profile(t, "lunar_lockstep_writer");
+  if (w == nullptr) throw lunar::dds::DdsError("cannot create writer on " + topic);
+  return w;
+}
+
+template <class T>
+DataReader* make_reader(lunar::dds::Participant& p, const std::string& topic) {
+  auto* t = p.topic(topic, TypeSupport(new typename lunar::dds::TopicTraits<T>::PubSubType()));
+  DataReader* r = p.subscriber()->create_datareader_with_profile(t, "lunar_lockstep_reader");
+  if (r == nullptr) throw lunar::dds::DdsError("cannot create reader on " + topic);
+  return r;
+}
+
+/// Blocks until one sample is taken into out; false after 10 s without one.
+template <class T>
+bool take_one(DataReader* r, T& out) {
+  SampleInfo info;
+  while (true) {
+    if (r->take_next_sample(&out, &info) == ReturnCode_t::RETCODE_OK) {
+      if (info.valid_data) return true;
+      continue;
+    }
+    if (!r->wait_for_unread_message(eprosima::fastrtps::Duration_t(10, 0))) return false;
+  }
+}
+
+bool wait_matched(DataWriter* w, DataReader* r) {
+  for (int i = 0; i < 1000; ++i) {
+    PublicationMatchedStatus ps;
+    SubscriptionMatchedStatus ss;
+    w->get_publication_matched_status(ps);
+    r->get_subscription_matched_status(ss);
+    if (ps.current_count > 0 && ss.current_count > 0) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return false;
+}
+
+double percentile(std::vector<double> v, double p) {
+  std::sort(v.begin(), v.end());
+  const auto i = static_cast<std::size_t>(p * static_cast<double>(v.size() - 1) + 0.5);
+  return v[std::min(i, v.size() - 1)];
+}
+
+int pong(const Options& o) {
+  lunar::dds::Participant p({o.domain, o.profiles, "lunar_participant", "pingpong-pong"});
+  DataReader* r = make_reader<lunar::msg::TruthState>(p, "bench/ping");
+  DataWriter* w = make_writer<lunar::msg::ThrustCommand>(p, "bench/pong");
+  if (!wait_matched(w, r)) return 3;
+  lunar::msg::TruthState in;
+  lunar::msg::ThrustCommand out;
+  out.header().source("guidance");
+  for (int i = 0; i < o.count + o.warmup; ++i) {
+    if (!take_one(r, in)) return 3;
+    out.header().seq(in.header().seq());
+    out.header().sim_time_ns(in.header().sim_time_ns());
+    w->write(&out);
+  }
+  w->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(5, 0));
+  return 0;
+}
+
+int ping(const Options& o, const std::string& self) {
+  const pid_t child = fork();
+  if (child == 0) {
+    const std::string d = std::to_string(o.domain), c = std::to_string(o.count), wu = std::to_string(o.warmup);
+    execl(self.c_str(), self.c_str(), "--role", "pong", "--profiles", o.profiles.c_str(), "--domain", d.c_str(),
+          "--count", c.c_str(), "--warmup", wu.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  int rc = 0;
+  std::vector<double> rtt_us;
+  {
+    lunar::dds::Participant p({o.domain, o.profiles, "lunar_participant", "pingpong-ping"});
+    DataWriter* w = make_writer<lunar::msg::TruthState>(p, "bench/ping");
+    DataReader* r = make_reader<lunar::msg::ThrustCommand>(p, "bench/pong");
+    if (!wait_matched(w, r)) {
+      std::cerr << "bench_dds_pingpong: no match within 10 s\n";
+      rc = 3;
+    }
+    lunar::msg::TruthState out;
+    out.vehicle("lander");
+    out.header().source("plant");
+    lunar::msg::ThrustCommand in;
+    rtt_us.reserve(static_cast<std::size_t>(o.count));
+    for (int i = 0; rc == 0 && i < o.count + o.warmup; ++i) {
+      out.header().seq(static_cast<std::uint32_t>(i + 1));
+      out.header().sim_time_ns(5'000'000LL * i);
+      const auto t0 = std::chrono::steady_clock::now();
+      w->write(&out);
+      if (!take_one(r, in) || in.header().seq() != out.header().seq()) {
+        std::cerr << "bench_dds_pingpong: answer " << i << " missing or out of order\n";
+        rc = 3;
+        break;
+      }
+      if (i >= o.warmup) {
+        rtt_us.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
+      }
+    }
+  }
+  int status = 0;
+  waitpid(child, &status, 0);
+  if (rc != 0 || !WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+    std::cerr << "bench_dds_pingpong: failed (pong exit " << status << ")\n";
+    return 3;
+  }
+  const double med = percentile(rtt_us, 0.5);
+  nlohmann::json j;
+  j["benchmark"] = "dds_pingpong";
+  j["samples"] = {{"ping", "lunar::msg::TruthState"}, {"pong", "lunar::msg::ThrustCommand"}};
+  lunar::msg::TruthState ts;
+  ts.vehicle("lander");
+  ts.header().source("plant");
+  lunar::msg::ThrustCommand tc;
+  tc.header().source("guidance");
+  j["ping_cdr_bytes"] = lunar::dds::serialize(ts).size();
+  j["pong_cdr_bytes"] = lunar::dds::serialize(tc).size();
+  j["qos"] = "lunar_lockstep_writer / lunar_lockstep_reader";
+  j["round_trips"] = rtt_us.size();
+  j["rtt_median_us"] = med;
+  j["rtt_p90_us"] = percentile(rtt_us, 0.9);
+  j["rtt_p99_us"] = percentile(rtt_us, 0.99);
+  j["hop_median_us"] = med / 2.0;
+  std::cout << j.dump(2) << "\n";
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  o.profiles = lunar::dds::default_profiles_file();
+  CLI::App app{"raw Fast DDS ping-pong between two processes with the bench's samples and lockstep QoS"};
+  app.add_option("--profiles", o.profiles, "Fast DDS XML profiles")->check(CLI::ExistingFile);
+  app.add_option("--domain", o.domain, "DDS domain id")->check(CLI::Range(0, 232));
+  app.add_option("--count", o.count, "timed round trips")->check(CLI::Range(10, 10'000'000));
+  app.add_option("--warmup", o.warmup, "untimed round trips first")->check(CLI::Range(0, 1'000'000));
+  app.add_option("--role", o.role, "ping (default: forks the pong) or pong")->check(CLI::IsMember({"ping", "pong"}));
+  CLI11_PARSE(app, argc, argv);
+  try {
+    return o.role == "pong" ? pong(o) : ping(o, "/proc/self/exe");
+  } catch (const std::exception& e) {
+    std::cerr << "bench_dds_pingpong: " << e.what() << "\n";
+    return 3;
+  }
+}
