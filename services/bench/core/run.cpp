@@ -345,8 +345,9 @@ class Supervisor {
     stop.run_id = setup_.run_id;
     // After the plant's end the services process every input up to its last instant before they
     // leave (the lockstep protocol, lunar/dds/lockstep.hpp): STOP names that instant. Without an
-    // end (a failure, a signal, a timeout) it names none and they leave at once.
-    if (touchdown_) {
+    // end (a failure, a signal, a timeout) it names none and they leave at once, and so in real
+    // time, where best-effort samples may be lost and nothing waits for them.
+    if (touchdown_ && !opts_.realtime) {
       stop.sim_time_ns = end_ns_;
     }
     transport_.send_control(stop);

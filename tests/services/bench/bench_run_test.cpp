@@ -441,6 +441,12 @@ TEST(BenchRunTest, DigestGapsFailALockstepRunButNotARealTimeOne) {
   EXPECT_EQ(realtime.s.mode, "realtime");
   EXPECT_EQ(realtime.s.gaps, 3u);
   EXPECT_EQ(realtime.launcher.spawned[0].back(), "--realtime");
+  // STOP names the plant's last instant in lockstep only: in real time a lost best-effort sample
+  // must not hold a service up to its drain timeout
+  ASSERT_EQ(lockstep.transport.sent.back().second.command, ControlCommand::kStop);
+  EXPECT_EQ(lockstep.transport.sent.back().second.sim_time_ns, 19'005'000'000LL);
+  ASSERT_EQ(realtime.transport.sent.back().second.command, ControlCommand::kStop);
+  EXPECT_EQ(realtime.transport.sent.back().second.sim_time_ns, 0);
 }
 
 TEST(BenchRunTest, StopAllOnTheFakeClockKillsWhatIgnoresSigtermAfterTheGrace) {
