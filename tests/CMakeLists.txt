@@ -73,6 +73,12 @@ lunar_add_test(NAME predictor_test LABEL unit SOURCES services/guidance/predicto
 lunar_add_test(NAME guidance_no_alloc_test LABEL unit SOURCES services/guidance/guidance_no_alloc_test.cpp
   LIBS lunar_bench_core)
 lunar_add_test(NAME monitor_core_test LABEL unit SOURCES services/monitor/monitor_core_test.cpp LIBS lunar_monitor_core)
+# The live stream: the Foxglove WebSocket protocol core, and its server over loopback sockets.
+find_package(Boost 1.74 REQUIRED)
+lunar_add_test(NAME live_protocol_test LABEL unit SOURCES services/monitor/live_protocol_test.cpp
+  LIBS lunar_live_core nlohmann_json::nlohmann_json)
+lunar_add_test(NAME live_server_test LABEL unit SOURCES services/monitor/live_server_test.cpp
+  LIBS lunar_live Boost::headers nlohmann_json::nlohmann_json Threads::Threads)
 lunar_add_test(NAME bench_core_test LABEL unit SOURCES services/bench/bench_core_test.cpp LIBS lunar_bench_core)
 lunar_add_test(NAME bench_run_test LABEL unit SOURCES services/bench/bench_run_test.cpp LIBS lunar_bench_core)
 lunar_add_test(NAME dds_test LABEL unit SOURCES dds/dds_test.cpp dds/lockstep_test.cpp LIBS lunar::dds)
@@ -120,6 +126,12 @@ add_test(NAME integration.recording
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/recording_test.sh $<TARGET_FILE_DIR:lunar-bench>
           ${CMAKE_CURRENT_BINARY_DIR}/integration-recording)
 set_tests_properties(integration.recording PROPERTIES LABELS integration RESOURCE_LOCK dds_shm TIMEOUT 600
+                     ENVIRONMENT "${LUNAR_TEST_ENV}")
+# The monitor's live stream read by Foxglove's client, against the same run's recording.
+add_test(NAME integration.live
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/live_test.sh $<TARGET_FILE_DIR:lunar-bench>
+          ${CMAKE_CURRENT_BINARY_DIR}/integration-live)
+set_tests_properties(integration.live PROPERTIES LABELS integration RESOURCE_LOCK dds_shm TIMEOUT 600
                      ENVIRONMENT "${LUNAR_TEST_ENV}")
 add_test(NAME integration.bench_realtime
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/bench_realtime_test.sh $<TARGET_FILE_DIR:lunar-bench>

@@ -55,6 +55,11 @@ int main(int argc, char** argv) {
   run->add_option("--lockstep-timeout-s", opts.lockstep_timeout_s,
                   "lockstep: the plant's wait for a step's answers before the run is called stalled (default 15 s)")
       ->check(CLI::Range(0.1, 3600.0));
+  auto* live_port = run->add_option("--live-port", opts.live_port,
+                                    "the monitor's live stream (Foxglove WebSocket) port on 127.0.0.1; 0: a free one "
+                                    "(default 8765, a free one when taken)")
+                        ->check(CLI::Range(0, 65535));
+  run->add_flag_callback("--no-live", [&opts] { opts.live_port = -1; }, "no live stream")->excludes(live_port);
   run->add_option("--bridge-arg", opts.bridge_args, "an extra argument of lunar-can-bridge (repeatable)")
       ->allow_extra_args(false);
   try {

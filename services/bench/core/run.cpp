@@ -123,6 +123,7 @@ class Supervisor {
       return finish(*e);
     }
     spdlog::info("all services ready after {:.2f} s; run id {}", clock_.now_s() - t0_s_, setup_.run_id);
+    announce_live();
     if (!send_timeline_and_start()) {
       stop_services();
       return finish({Verdict::kFailed, "the handover state could not be sent"});
@@ -135,6 +136,25 @@ class Supervisor {
  private:
   std::string log_path(const std::string& name) const {
     return (fs::path(s_.out_dir) / "logs" / (name + ".log")).string();
+  }
+
+  /// Where the monitor's live stream is (OUT/live.json, written before it was ready), on stdout.
+  void announce_live() const {
+    if (opts_.live_port < 0) {
+      return;
+    }
+    std::ifstream f(fs::path(s_.out_dir) / "live.json");
+    std::ostringstream text;
+    text << f.rdbuf();
+    const nlohmann::json j = nlohmann::json::parse(text.str(), nullptr, false);
+    if (j.is_discarded() || !j.contains("url") || !j["url"].is_string()) {
+      spdlog::warn("the monitor's live stream is not announced in {}", (fs::path(s_.out_dir) / "live.json").string());
+      return;
+    }
+    const auto field = [&j](const char* key) { return j.value(key, std::string()); };
+    std::printf("live: %s  console %s  operator token %s\n", field("url").c_str(), field("console").c_str(),
+                field("token").c_str());
+    std::fflush(stdout);
   }
 
   /// The command line of one service.
@@ -163,6 +183,13 @@ class Supervisor {
         argv.push_back("--fd");
       }
       argv.insert(argv.end(), opts_.bridge_args.begin(), opts_.bridge_args.end());
+    }
+    if (sv.name == "monitor") {
+      if (opts_.live_port < 0) {
+        argv.push_back("--no-live");
+      } else {
+        argv.insert(argv.end(), {"--live-port", std::to_string(opts_.live_port)});
+      }
     }
     if (sv.name == "plant" && opts_.lockstep_timeout_s > 0.0) {
       argv.insert(argv.end(), {"--lockstep-timeout-s", std::to_string(opts_.lockstep_timeout_s)});

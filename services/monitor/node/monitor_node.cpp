@@ -1,6 +1,7 @@
 #include "node/monitor_node.hpp"
 
 #include <fastrtps/config.h>
+#include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
 #include <chrono>
@@ -9,7 +10,9 @@
 #include <functional>
 #include <idl_schemas.hpp>
 #include <memory>
+#include <mutex>
 #include <nlohmann/json.hpp>
+#include <random>
 #include <sstream>
 #include <stdexcept>
 
@@ -20,12 +23,21 @@
 #include "lunar/common/trajectory_recorder.hpp"
 #include "lunar/dds/endpoints.hpp"
 #include "lunar/dds/shutdown.hpp"
+#include "lunar/live/live_server.hpp"
 #include "lunar/monitor/monitor_core.hpp"
 
 namespace lunar::monitor {
 namespace {
 
 using namespace std::chrono_literals;
+
+/// The live stream's view of the recorded topics: each channel registers itself as it is made;
+/// the server exists once all are (and not at all with --no-live).
+struct LiveTap {
+  std::vector<live::LiveChannel> channels;
+  live::LiveServer* server = nullptr;
+  std::uint64_t sim_time_ns = 0;  ///< the newest sim time of a data sample (the stream's time)
+};
 
 /// One recorded topic: its reader, MCAP channel, and whether it counts in the run digest.
 struct Channel {
@@ -38,12 +50,14 @@ struct Channel {
 template <class T>
 struct TypedChannel : Channel {
   TypedChannel(dds::Participant& p, const std::string& profile, dds::Waker* w, McapWriter& mcap, const char* idl_text,
-               bool digest)
-      : reader(p, profile, w), in_digest(digest) {
+               bool digest, LiveTap& live_tap)
+      : reader(p, profile, w), in_digest(digest), tap(live_tap) {
     reader.stamp_receipts();
     const std::string schema = std::string(msg::idl::k_common) + idl_text;
     const auto sid = mcap.add_schema(dds::TopicTraits<T>::kTypeName, "omgidl", schema);
     channel_id = mcap.add_channel(sid, dds::TopicTraits<T>::kName, "cdr");
+    live_id = static_cast<std::uint32_t>(tap.channels.size() + 1);
+    tap.channels.push_back({live_id, dds::TopicTraits<T>::kName, "cdr", dds::TopicTraits<T>::kTypeName, schema, "omgidl"});
   }
   std::size_t drain(McapWriter& mcap, StreamTracker& tracker) override {
     batch.clear();
@@ -55,7 +69,11 @@ struct TypedChannel : Channel {
       const auto t = static_cast<std::uint64_t>(std::max<std::int64_t>(0, s.header().sim_time_ns()));
       const auto rx = static_cast<std::uint64_t>(std::max<std::int64_t>(0, i < receipts.size() ? receipts[i] : 0));
       mcap.write_message(channel_id, s.header().seq(), t, rx, bytes.data(), bytes.size());
+      if (tap.server != nullptr) {
+        tap.server->publish(live_id, t, bytes.data(), bytes.size());
+      }
       if (in_digest) {
+        tap.sim_time_ns = std::max(tap.sim_time_ns, t);
         tracker.add(dds::TopicTraits<T>::kName, s.header().source().to_string(), s.header().seq(),
                     s.header().sim_time_ns(), bytes.data(), bytes.size());
       }
@@ -72,6 +90,8 @@ struct TypedChannel : Channel {
   std::vector<std::int64_t> receipts;
   std::uint16_t channel_id = 0;
   bool in_digest;
+  LiveTap& tap;
+  std::uint32_t live_id = 0;
   std::function<void(const T&)> observe;  ///< called for every sample after it is recorded
 };
 
@@ -87,6 +107,42 @@ std::uint64_t unix_ns() {
   return static_cast<std::uint64_t>(
       std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
           .count());
+}
+
+/// A fresh operator token: 128 random bits in hex.
+std::string live_token() {
+  std::random_device rd;
+  std::string t;
+  for (int i = 0; i < 4; ++i) {
+    t += fmt::format("{:08x}", rd());
+  }
+  return t;
+}
+
+/// OUT/live.json: where the stream is and the operator token (readable by its owner only).
+void write_live_file(const std::filesystem::path& path, const std::string& url, const std::string& http,
+                     const std::string& token) {
+  {
+    std::ofstream f(path);
+    f << nlohmann::json{{"url", url}, {"console", http}, {"token", token}}.dump(2) << "\n";
+  }
+  std::error_code ec;
+  std::filesystem::permissions(path, std::filesystem::perms::owner_read | std::filesystem::perms::owner_write,
+                               std::filesystem::perm_options::replace, ec);
+}
+
+msg::BenchCommand to_msg(live::OperatorRequest::Command c) {
+  switch (c) {
+    case live::OperatorRequest::Command::kArm:
+      return msg::CMD_ARM;
+    case live::OperatorRequest::Command::kDescend:
+      return msg::CMD_DESCEND;
+    case live::OperatorRequest::Command::kAbort:
+      return msg::CMD_ABORT;
+    case live::OperatorRequest::Command::kRetarget:
+      return msg::CMD_RETARGET;
+  }
+  return msg::CMD_ABORT;
 }
 
 }  // namespace
@@ -124,6 +180,7 @@ int run_monitor_node(const dds::ServiceOptions& opts) {
   // The flown trajectory in the paper's variables (OUT/trajectory.csv), from every truth sample.
   TrajectoryRecorder trajectory{MoonModel(sc.moon)};
 
+  LiveTap tap;
   dds::Waker waker;
   dds::ShutdownSignal shutdown(&waker);
   dds::Participant participant(
@@ -133,38 +190,126 @@ int run_monitor_node(const dds::ServiceOptions& opts) {
   // path (a wake-up per sample cost the bench one context switch per sample).
   std::vector<std::unique_ptr<Channel>> data;  // the streams of the run digest
   data.push_back(
-      std::make_unique<TypedChannel<msg::SimClock>>(participant, rprof, nullptr, mcap, msg::idl::k_clock, true));
+      std::make_unique<TypedChannel<msg::SimClock>>(participant, rprof, nullptr, mcap, msg::idl::k_clock, true, tap));
   auto truth =
-      std::make_unique<TypedChannel<msg::TruthState>>(participant, rprof, nullptr, mcap, msg::idl::k_truth, true);
+      std::make_unique<TypedChannel<msg::TruthState>>(participant, rprof, nullptr, mcap, msg::idl::k_truth, true, tap);
   truth->observe = [&trajectory](const msg::TruthState& s) {
     trajectory.add(s.header().sim_time_ns(), vec_from_array(s.r_I_m()), vec_from_array(s.v_I_mps()));
   };
   data.push_back(std::move(truth));
   data.push_back(
-      std::make_unique<TypedChannel<msg::ImuSample>>(participant, rprof, nullptr, mcap, msg::idl::k_sensors, true));
+      std::make_unique<TypedChannel<msg::ImuSample>>(participant, rprof, nullptr, mcap, msg::idl::k_sensors, true, tap));
   data.push_back(std::make_unique<TypedChannel<msg::AltimeterSample>>(participant, rprof, nullptr, mcap,
-                                                                      msg::idl::k_sensors, true));
+                                                                      msg::idl::k_sensors, true, tap));
   data.push_back(std::make_unique<TypedChannel<msg::VelocimeterSample>>(participant, rprof, nullptr, mcap,
-                                                                        msg::idl::k_sensors, true));
+                                                                        msg::idl::k_sensors, true, tap));
   data.push_back(std::make_unique<TypedChannel<msg::ThrustCommand>>(participant, rprof, nullptr, mcap,
-                                                                    msg::idl::k_guidance, true));
+                                                                    msg::idl::k_guidance, true, tap));
   data.push_back(
-      std::make_unique<TypedChannel<msg::NavState>>(participant, rprof, nullptr, mcap, msg::idl::k_guidance, true));
-  data.push_back(std::make_unique<TypedChannel<msg::GuidanceStatus>>(participant, rprof, nullptr, mcap,
-                                                                     msg::idl::k_guidance, true));
+      std::make_unique<TypedChannel<msg::NavState>>(participant, rprof, nullptr, mcap, msg::idl::k_guidance, true, tap));
+  auto status = std::make_unique<TypedChannel<msg::GuidanceStatus>>(participant, rprof, nullptr, mcap,
+                                                                    msg::idl::k_guidance, true, tap);
+  TypedChannel<msg::GuidanceStatus>& status_channel = *status;
+  data.push_back(std::move(status));
   data.push_back(std::make_unique<TypedChannel<msg::TouchdownReport>>(participant, "lunar_control_reader", nullptr,
-                                                                      mcap, msg::idl::k_bench, true));
+                                                                      mcap, msg::idl::k_bench, true, tap));
   // Control and heartbeats are recorded but carry run ids and wall time: not in the digest.
-  TypedChannel<msg::BenchControl> control(participant, "lunar_control_reader", nullptr, mcap, msg::idl::k_bench, false);
-  TypedChannel<msg::HandoverState> handover(participant, "lunar_control_reader", nullptr, mcap, msg::idl::k_handover,
-                                            false);
+  TypedChannel<msg::BenchControl> control(participant, "lunar_control_reader", nullptr, mcap, msg::idl::k_bench, false, tap);
+  TypedChannel<msg::HandoverState> handover(participant, "lunar_control_reader", nullptr, mcap, msg::idl::k_handover, false, tap);
   TypedChannel<msg::Heartbeat> heartbeats(participant, "lunar_heartbeat_reader", nullptr, mcap, msg::idl::k_bench,
-                                          false);
+                                          false, tap);
   // The CAN bridge's statistics (only when a board flies on CAN): recorded, not in the digest
   // (they carry wall-clock rates and latencies).
   TypedChannel<msg::CanBridgeStats> can_stats(participant, "lunar_realtime_reader", nullptr, mcap, msg::idl::k_hil,
-                                              false);
+                                              false, tap);
   dds::HeartbeatPublisher heartbeat(participant, "monitor", &waker);
+
+  // The live stream: every recorded topic to Foxglove WebSocket clients, and operator commands
+  // from them (with the token printed at start) out on BenchControl.
+  std::mutex commands_mu;
+  std::vector<live::OperatorRequest> commands;  // accepted on the server's thread, sent from this one
+  std::unique_ptr<live::LiveServer> live_server;
+  std::unique_ptr<dds::Writer<msg::BenchControl>> command_w;
+  const std::string token = opts.live_port >= 0 ? live_token() : "";
+  if (opts.live_port >= 0) {
+    command_w = std::make_unique<dds::Writer<msg::BenchControl>>(participant, "lunar_control_writer", nullptr);
+    live::LiveServerOptions lo;
+    lo.address = opts.live_address;
+    lo.port = static_cast<std::uint16_t>(opts.live_port);
+    lo.static_dir = opts.console_dir;
+    lo.metadata = {{"scenario", sc.name},
+                   {"run_id", std::to_string(opts.run_id)},
+                   {"mode", opts.realtime ? "realtime" : "lockstep"},
+                   {"lunar_version", LUNAR_VERSION}};
+    const auto on_publication = [&](const live::ClientPublication& p) -> live::PublicationVerdict {
+      if (p.topic != live::kCommandTopic) {
+        return {false, "topic '" + p.topic + "': operator commands go on " + live::kCommandTopic};
+      }
+      if (p.encoding != "json") {
+        return {false, "encoding '" + p.encoding + "': " + live::kCommandTopic + " takes json"};
+      }
+      std::string error;
+      const std::optional<live::OperatorRequest> r = live::parse_operator_request(p.payload, token, error);
+      if (!r) {
+        return {false, error};
+      }
+      const std::scoped_lock lock(commands_mu);
+      if (commands.size() >= 64) {
+        return {false, "64 commands are waiting to be sent already"};
+      }
+      commands.push_back(*r);
+      return {true, std::string(live::command_name(r->command)) + " sent to the flight computer"};
+    };
+    try {
+      live_server = std::make_unique<live::LiveServer>(lo, tap.channels, on_publication);
+    } catch (const std::invalid_argument& e) {
+      throw ConfigError(std::string("--live-address: ") + e.what());
+    }
+    tap.server = live_server.get();
+    const std::string where = opts.live_address + ":" + std::to_string(live_server->port());
+    spdlog::info("live: {} (console http://{}/), operator token {}", live_server->url(), where, token);
+    write_live_file(out_dir / "live.json", live_server->url(), "http://" + where + "/", token);
+  }
+  std::uint32_t command_seq = 0;
+  const auto send_operator_commands = [&] {
+    std::vector<live::OperatorRequest> batch;
+    {
+      const std::scoped_lock lock(commands_mu);
+      batch.swap(commands);
+    }
+    for (const auto& r : batch) {
+      msg::BenchControl m;
+      m.header().source("monitor");
+      m.header().seq(++command_seq);
+      // Due now: guidance executes it at its first cycle after it arrives.
+      m.header().sim_time_ns(static_cast<std::int64_t>(tap.sim_time_ns));
+      m.command(to_msg(r.command));
+      m.lat_deg(r.lat_deg);
+      m.lon_deg(r.lon_deg);
+      m.run_id(opts.run_id);
+      const bool ok = command_w->write(m);
+      spdlog::info("operator command {} from the live stream {} at t = {:.3f} s", live::command_name(r.command),
+                   ok ? "sent" : "NOT sent (DDS refused it)", static_cast<double>(tap.sim_time_ns) * 1e-9);
+      if (!ok) {
+        live_server->broadcast_status(live::StatusLevel::kError,
+                                      std::string("operator command ") + live::command_name(r.command) +
+                                          " could not be sent on DDS");
+      }
+    }
+  };
+  // What guidance refused, said to every client (the console shows it).
+  std::uint32_t rejected_commands = 0;
+  status_channel.observe = [&](const msg::GuidanceStatus& st) {
+    if (st.rejected_commands() > rejected_commands && live_server) {
+      live_server->broadcast_status(
+          live::StatusLevel::kError,
+          "guidance refused an operator command at t = " +
+              std::to_string(static_cast<double>(st.header().sim_time_ns()) * 1e-9) + " s (phase " +
+              std::to_string(static_cast<int>(st.phase())) + ", " + std::to_string(st.rejected_commands()) +
+              " refused in all): not possible in this phase, or the site is out of reach");
+    }
+    rejected_commands = std::max(rejected_commands, st.rejected_commands());
+  };
 
   bool stop = false;
   control.observe = [&](const msg::BenchControl& c) {
@@ -211,6 +356,10 @@ int run_monitor_node(const dds::ServiceOptions& opts) {
     waker.wait_for([&] { return shutdown.requested(); }, 50ms);
     drain_all();
     check_recording();
+    if (live_server) {
+      live_server->set_time(tap.sim_time_ns);
+      send_operator_commands();
+    }
     std::string m;
     for (const auto& c : data) {
       if (c->matched() < 1) {
@@ -258,6 +407,12 @@ int run_monitor_node(const dds::ServiceOptions& opts) {
   drain_all();
   mcap.close();
   check_recording();
+  live::LiveStats live_stats;
+  if (live_server) {
+    live_server->set_time(tap.sim_time_ns);
+    live_stats = live_server->stats();
+    live_server.reset();  // the clients are closed once they have what was recorded
+  }
 
   nlohmann::json j;
   j["digest"] = tracker.combined_digest();
@@ -271,6 +426,11 @@ int run_monitor_node(const dds::ServiceOptions& opts) {
                     {"compressed_bytes", mcap.stats().compressed_bytes},
                     {"file_bytes", mcap.stats().file_bytes},
                     {"error", mcap.error()}};
+  j["live"] = {{"clients_connected", live_stats.clients_connected},
+               {"messages_sent", live_stats.messages_sent},
+               {"messages_dropped", live_stats.messages_dropped},
+               {"bytes_sent", live_stats.bytes_sent},
+               {"client_errors", live_stats.client_errors}};
   nlohmann::json streams = nlohmann::json::object();
   for (const auto& [key, s] : tracker.streams()) {
     streams[key] = {{"samples", s.samples},

@@ -40,6 +40,11 @@ struct ServiceOptions {
   std::uint64_t run_id = 0;
   /// Lockstep: how long the plant waits for a step's answers before it calls the run stalled [s].
   double lockstep_timeout_s = 15.0;
+  /// Monitor: the live stream's TCP port on live_address (0: a free one; -1: no live stream).
+  int live_port = 8765;
+  std::string live_address = "127.0.0.1";
+  /// Monitor: the console's files, served over HTTP on the live port ("": none).
+  std::string console_dir;
 };
 
 /// Parses the services' common options (exits 2 with one line on bad options, 0 on --help).

@@ -42,6 +42,8 @@ struct RunOptions {
   double lockstep_timeout_s = 0.0;
   /// Extra arguments of lunar-can-bridge (e.g. --cycle-timeout-ms 200).
   std::vector<std::string> bridge_args;
+  /// The monitor's live stream port on 127.0.0.1 (0: a free one; -1: no live stream).
+  int live_port = 8765;
 };
 
 /// The CAN interface of RunOptions::guidance ("can:IFACE"), "" for "dds". Throws ConfigError
