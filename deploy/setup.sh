@@ -12,6 +12,7 @@ PACKAGES=(
   # deploy/vm (the hil tests' VM): qemu, the guest's busybox, can-utils, the initramfs tools
   qemu-system-x86 busybox-static can-utils cpio kmod xz-utils
   nodejs npm                    # the DBC agreement test's third-party parser (npm ci at test time)
+  chromium                      # the console's browser test (playwright-core drives it)
   python3-canmatrix             # its second parser, which reads the CAN FD DBC too
   clang-14 libclang-rt-14-dev   # the libFuzzer build of the CAN decoder
 )

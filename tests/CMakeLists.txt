@@ -79,6 +79,8 @@ lunar_add_test(NAME live_protocol_test LABEL unit SOURCES services/monitor/live_
   LIBS lunar_live_core nlohmann_json::nlohmann_json)
 lunar_add_test(NAME live_server_test LABEL unit SOURCES services/monitor/live_server_test.cpp
   LIBS lunar_live Boost::headers nlohmann_json::nlohmann_json Threads::Threads)
+# (Boost.Asio's scheduler: the false -Wnull-dereference of GCC 12 at -O3, as in lunar_live)
+set_source_files_properties(services/monitor/live_server_test.cpp PROPERTIES COMPILE_OPTIONS -Wno-null-dereference)
 lunar_add_test(NAME bench_core_test LABEL unit SOURCES services/bench/bench_core_test.cpp LIBS lunar_bench_core)
 lunar_add_test(NAME bench_run_test LABEL unit SOURCES services/bench/bench_run_test.cpp LIBS lunar_bench_core)
 lunar_add_test(NAME dds_test LABEL unit SOURCES dds/dds_test.cpp dds/lockstep_test.cpp LIBS lunar::dds)
@@ -132,6 +134,12 @@ add_test(NAME integration.live
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/live_test.sh $<TARGET_FILE_DIR:lunar-bench>
           ${CMAKE_CURRENT_BINARY_DIR}/integration-live)
 set_tests_properties(integration.live PROPERTIES LABELS integration RESOURCE_LOCK dds_shm TIMEOUT 600
+                     ENVIRONMENT "${LUNAR_TEST_ENV}")
+# The console in headless chromium (playwright-core) during a real-time run.
+add_test(NAME integration.console
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/console_test.sh $<TARGET_FILE_DIR:lunar-bench>
+          ${CMAKE_CURRENT_BINARY_DIR}/integration-console)
+set_tests_properties(integration.console PROPERTIES LABELS integration RESOURCE_LOCK dds_shm TIMEOUT 600
                      ENVIRONMENT "${LUNAR_TEST_ENV}")
 add_test(NAME integration.bench_realtime
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/bench_realtime_test.sh $<TARGET_FILE_DIR:lunar-bench>

@@ -46,7 +46,7 @@ rc=0
 wait "$bench" || rc=$?
 trap - EXIT
 cat "$WORK/run/bench.log"
-grep -q "^live: $url  console http://127.0.0.1:[0-9]*/  operator token $token" "$WORK/run/bench.log" ||
+grep -q "^live: $url  console http://127.0.0.1:[0-9]*/#token=$token  operator token $token" "$WORK/run/bench.log" ||
   fail "the bench did not print where the live stream is"
 
 python3 - "$WORK/live.json" "$WORK/run/run.json" "$WORK/run/out/digest.json" "$WORK/run/out/logs/monitor.log" <<'PY' ||

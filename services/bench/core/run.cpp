@@ -152,8 +152,8 @@ class Supervisor {
       return;
     }
     const auto field = [&j](const char* key) { return j.value(key, std::string()); };
-    std::printf("live: %s  console %s  operator token %s\n", field("url").c_str(), field("console").c_str(),
-                field("token").c_str());
+    std::printf("live: %s  console %s#token=%s  operator token %s\n", field("url").c_str(), field("console").c_str(),
+                field("token").c_str(), field("token").c_str());
     std::fflush(stdout);
   }
 

@@ -131,6 +131,42 @@ void write_live_file(const std::filesystem::path& path, const std::string& url, 
                                std::filesystem::perm_options::replace, ec);
 }
 
+/// The console built next to this executable (<build>/console beside <build>/bin), or "" when
+/// there is none (then / answers 404).
+std::filesystem::path installed_console_dir() {
+  std::error_code ec;
+  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  const std::filesystem::path dir = exe.parent_path().parent_path() / "console";
+  return !ec && std::filesystem::exists(dir / "index.html", ec) ? dir : std::filesystem::path();
+}
+
+/// What the console needs of the run besides the stream: the Moon, the site, the limits.
+std::map<std::string, std::string> live_metadata(const Scenario& sc, const dds::ServiceOptions& opts) {
+  const auto num = [](double v) { return fmt::format("{}", v); };
+  std::map<std::string, std::string> m = {
+      {"scenario", sc.name},
+      {"run_id", std::to_string(opts.run_id)},
+      {"mode", opts.realtime ? "realtime" : "lockstep"},
+      {"lunar_version", LUNAR_VERSION},
+      {"moon_radius_m", num(sc.moon.radius_m)},
+      {"moon_rotation_radps", num(sc.moon.rotation ? sc.moon.rotation_rate_radps : 0.0)},
+      {"site_lat_deg", num(sc.site.lat_deg)},
+      {"site_lon_deg", num(sc.site.lon_deg)},
+      {"crash_vertical_speed_mps", num(sc.crash.vertical_speed_mps)},
+      {"crash_horizontal_speed_mps", num(sc.crash.horizontal_speed_mps)},
+      {"crash_tilt_deg", num(sc.crash.tilt_deg)}};
+  const auto limit = [&](const char* key, const std::optional<double>& v) {
+    if (v) {
+      m[key] = num(*v);
+    }
+  };
+  limit("limit_vertical_speed_mps", sc.limits.vertical_speed_mps);
+  limit("limit_horizontal_speed_mps", sc.limits.horizontal_speed_mps);
+  limit("limit_tilt_deg", sc.limits.tilt_deg);
+  limit("limit_miss_distance_m", sc.limits.miss_distance_m);
+  return m;
+}
+
 msg::BenchCommand to_msg(live::OperatorRequest::Command c) {
   switch (c) {
     case live::OperatorRequest::Command::kArm:
@@ -236,11 +272,8 @@ int run_monitor_node(const dds::ServiceOptions& opts) {
     live::LiveServerOptions lo;
     lo.address = opts.live_address;
     lo.port = static_cast<std::uint16_t>(opts.live_port);
-    lo.static_dir = opts.console_dir;
-    lo.metadata = {{"scenario", sc.name},
-                   {"run_id", std::to_string(opts.run_id)},
-                   {"mode", opts.realtime ? "realtime" : "lockstep"},
-                   {"lunar_version", LUNAR_VERSION}};
+    lo.static_dir = opts.console_dir.empty() ? installed_console_dir() : std::filesystem::path(opts.console_dir);
+    lo.metadata = live_metadata(sc, opts);
     const auto on_publication = [&](const live::ClientPublication& p) -> live::PublicationVerdict {
       if (p.topic != live::kCommandTopic) {
         return {false, "topic '" + p.topic + "': operator commands go on " + live::kCommandTopic};
@@ -267,7 +300,8 @@ int run_monitor_node(const dds::ServiceOptions& opts) {
     }
     tap.server = live_server.get();
     const std::string where = opts.live_address + ":" + std::to_string(live_server->port());
-    spdlog::info("live: {} (console http://{}/), operator token {}", live_server->url(), where, token);
+    spdlog::info("live: {} (console http://{}/ {}), operator token {}", live_server->url(), where,
+                 lo.static_dir.empty() ? "not built" : "from " + lo.static_dir.string(), token);
     write_live_file(out_dir / "live.json", live_server->url(), "http://" + where + "/", token);
   }
   std::uint32_t command_seq = 0;

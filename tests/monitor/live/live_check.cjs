@@ -7,6 +7,8 @@
 //       second client without the token and the first with a wrong one and an out-of-range
 //       site must be refused with the reason; with ABORT_AT_S, sends abort with the token once
 //       the stream's time passes it and records when guidance reports its abort phase.
+//   node live_check.cjs count URL OUT.json [slow]      (the benchmark's clients, below)
+//   node live_check.cjs latency OUT.json RECORDING.mcap
 //   node live_check.cjs compare OUT.json RECORDING.mcap
 //       every message the client decoded is in the recording with the same values, and on every
 //       data topic the client got all the recording has from its first message on.
@@ -198,11 +200,80 @@ async function compare(outFile, mcapFile) {
   console.log(JSON.stringify(report));
 }
 
+/// A client for the benchmark: subscribes to every channel and decodes every message (or, slow,
+/// stops reading its socket half a second after subscribing), and notes when each TruthState
+/// arrived (wall clock, ns since the epoch) for the latency against the recording's receipt.
+async function count(url, outFile, slow) {
+  const ws = new WebSocket(url, [FoxgloveClient.SUPPORTED_SUBPROTOCOL]);
+  const client = new FoxgloveClient({ ws });
+  const readers = new Map();
+  const bySub = new Map();
+  const out = { messages: 0, perTopic: {}, truthReceipts: [], statuses: [] };
+  const save = () => fs.writeFileSync(outFile, JSON.stringify(out));
+  client.on("error", (e) => die(`client error: ${e.message || e}`));
+  client.on("status", (s) => out.statuses.push(s));
+  client.on("advertise", (channels) => {
+    for (const c of channels) {
+      readers.set(c.id, { topic: c.topic, reader: new MessageReader(c.schemaName, parseIDL(c.schema)) });
+      bySub.set(client.subscribe(c.id), c.id);
+    }
+    if (slow) {
+      setTimeout(() => {
+        ws._socket.pause(); // never reads again: the server must thin it, the bench must not care
+        setInterval(() => {}, 1000); // a paused socket keeps no event loop alive: this does, until SIGTERM
+        save();
+      }, 500);
+    }
+  });
+  client.on("message", ({ subscriptionId, timestamp, data }) => {
+    const recvNs = BigInt(Math.round((performance.timeOrigin + performance.now()) * 1e3)) * 1000n;
+    const ch = readers.get(bySub.get(subscriptionId));
+    ch.reader.readMessage(data);
+    ++out.messages;
+    out.perTopic[ch.topic] = (out.perTopic[ch.topic] || 0) + 1;
+    if (ch.topic === "lunar/TruthState") out.truthReceipts.push([timestamp.toString(), recvNs.toString()]);
+  });
+  process.on("SIGTERM", () => {
+    save();
+    process.exit(0);
+  });
+  await new Promise((resolve) => client.on("close", resolve));
+  save();
+}
+
+/// Latency of the stream: each TruthState's arrival at the client against the monitor's receipt
+/// of it (the recording's publish time), in ms: median, p99, max.
+async function latency(outFile, mcapFile) {
+  const live = JSON.parse(fs.readFileSync(outFile, "utf8"));
+  const r = await McapIndexedReader.Initialize({
+    readable: fileReadable(mcapFile),
+    decompressHandlers: { zstd: (b, n) => fzstd.decompress(b, new Uint8Array(Number(n))) },
+  });
+  const truth = [...r.channelsById].find(([, c]) => c.topic === "lunar/TruthState")[0];
+  const published = new Map();
+  for await (const m of r.readMessages({ topics: ["lunar/TruthState"] })) {
+    if (m.channelId === truth) published.set(m.logTime.toString(), m.publishTime);
+  }
+  const ms = [];
+  for (const [t, recv] of live.truthReceipts) {
+    const p = published.get(t);
+    if (p !== undefined) ms.push(Number(BigInt(recv) - p) / 1e6);
+  }
+  ms.sort((a, b) => a - b);
+  const q = (f) => (ms.length ? ms[Math.min(ms.length - 1, Math.floor(f * ms.length))] : null);
+  console.log(JSON.stringify({ samples: ms.length, median_ms: q(0.5), p99_ms: q(0.99), max_ms: q(1) }));
+}
+
 const [mode, ...args] = process.argv.slice(2);
 if (mode === "watch") {
   watch(args[0], args[1], args[2], args[3] === undefined ? undefined : Number(args[3])).catch((e) => die(e.stack));
+} else if (mode === "count") {
+  count(args[0], args[1], args[2] === "slow").catch((e) => die(e.stack));
+} else if (mode === "latency") {
+  latency(args[0], args[1]).catch((e) => die(e.stack));
 } else if (mode === "compare") {
   compare(args[0], args[1]).catch((e) => die(e.stack));
 } else {
-  die("usage: live_check.cjs watch URL TOKEN OUT.json [ABORT_AT_S] | compare OUT.json RECORDING.mcap");
+  die("usage: live_check.cjs watch URL TOKEN OUT.json [ABORT_AT_S] | compare OUT.json RECORDING.mcap |\n" +
+      "       count URL OUT.json [slow] | latency OUT.json RECORDING.mcap");
 }

@@ -1,0 +1,22 @@
+#!/usr/bin/env bash
+# The live console's bundle: build_console.sh SRC WORK OUT
+#   SRC  services/monitor/console (package.json, package-lock.json, index.html, src/)
+#   WORK where npm ci installs (uPlot, three.js, Foxglove's client and decoder, esbuild)
+#   OUT  what lunar-monitor serves: index.html, console.js (esbuild's bundle), the style sheets
+set -euo pipefail
+src=$1
+work=$2
+out=$3
+mkdir -p "$work" "$out"
+cp "$src/package.json" "$src/package-lock.json" "$work/"
+# npm ci again only when the lock file changed.
+if ! cmp -s "$src/package-lock.json" "$work/node_modules/.lunar-console-lock" 2> /dev/null; then
+  (cd "$work" && npm ci --no-audit --no-fund --loglevel=error)
+  cp "$src/package-lock.json" "$work/node_modules/.lunar-console-lock"
+fi
+rm -rf "$work/src"
+cp -r "$src/src" "$work/src"
+(cd "$work" && ./node_modules/.bin/esbuild src/main.js --bundle --format=esm --minify --log-level=warning \
+  --outfile="$out/console.js.part")
+cp "$src/index.html" "$src/src/style.css" "$work/node_modules/uplot/dist/uPlot.min.css" "$out/"
+mv "$out/console.js.part" "$out/console.js"
