@@ -48,6 +48,7 @@ trap - EXIT
 cat "$WORK/run/bench.log"
 grep -q "^live: $url  console http://127.0.0.1:[0-9]*/#token=$token  operator token $token" "$WORK/run/bench.log" ||
   fail "the bench did not print where the live stream is"
+! grep -q "$token" "$WORK/run/out/logs/monitor.log" || fail "the operator token is in the monitor's log"
 
 python3 - "$WORK/live.json" "$WORK/run/run.json" "$WORK/run/out/digest.json" "$WORK/run/out/logs/monitor.log" <<'PY' ||
 import json, sys

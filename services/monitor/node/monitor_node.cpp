@@ -300,8 +300,10 @@ int run_monitor_node(const dds::ServiceOptions& opts) {
     }
     tap.server = live_server.get();
     const std::string where = opts.live_address + ":" + std::to_string(live_server->port());
-    spdlog::info("live: {} (console http://{}/ {}), operator token {}", live_server->url(), where,
-                 lo.static_dir.empty() ? "not built" : "from " + lo.static_dir.string(), token);
+    // The token goes to OUT/live.json (its owner only) and the bench's terminal, not the log.
+    spdlog::info("live: {} (console http://{}/ {}), operator token in {}", live_server->url(), where,
+                 lo.static_dir.empty() ? "not built" : "from " + lo.static_dir.string(),
+                 (out_dir / "live.json").string());
     write_live_file(out_dir / "live.json", live_server->url(), "http://" + where + "/", token);
   }
   std::uint32_t command_seq = 0;

@@ -6,6 +6,7 @@ const AXIS = "#9aa4b8";
 const GRID = "#262c38";
 const FONT = "11px system-ui, sans-serif";
 const LABEL_FONT = "bold 11px system-ui, sans-serif";
+const AXIS_SIZE = 46;
 
 export const COLORS = ["#4fc3f7", "#ffb74d", "#81c784", "#e57373", "#ba68c8", "#fff176"];
 
@@ -29,23 +30,125 @@ function withCpuCanvas(fn) {
   }
 }
 
-function fmt(digits) {
-  return (u, v) => (v == null || !Number.isFinite(v) ? "–" : v.toFixed(digits));
+// ---------------------------------------------------------------------------------------------
+// Number labels. uPlot's default (Intl, at most 3 decimals) prints the same label for distinct
+// ticks of a small range ("100 100 100" for 99.9..100.1 km, "0 0 0" for a few mm): the tick labels
+// here take as many decimals as the tick increment needs, the legend one more.
+
+const MAX_DEC = 6; // decimals for an increment of 1e-6 or more (finer: see tickLabels)
+const numFormats = new Map();
+
+/** en-US format with exactly dec decimals and thousands separators ("1,500.25"). */
+function fixed(v, dec) {
+  let f = numFormats.get(dec);
+  if (!f) {
+    f = new Intl.NumberFormat("en-US", { minimumFractionDigits: dec, maximumFractionDigits: dec });
+    numFormats.set(dec, f);
+  }
+  return f.format(v);
 }
 
-function axis(label, { scale, side, grid = true } = {}) {
+/** Decimals that show every multiple of incr exactly: 0.25 -> 2, 0.5 -> 1, 2.5 -> 1, 500 -> 0. */
+export function decimalsFor(incr, max = 15) {
+  if (!(incr > 0) || !Number.isFinite(incr)) return 0;
+  let d = Math.max(0, -Math.floor(Math.log10(incr) + 1e-9));
+  for (; d < max; d++) {
+    const m = incr * 10 ** d;
+    if (Math.abs(m - Math.round(m)) <= 1e-6 * m) break;
+  }
+  return Math.min(d, max);
+}
+
+/** Labels for ticks at a spacing of incr, distinct for distinct ticks. */
+export function tickLabels(splits, incr) {
+  let maxAbs = 0;
+  for (const v of splits) if (v != null && Number.isFinite(v)) maxAbs = Math.max(maxAbs, Math.abs(v));
+  const dec = decimalsFor(incr);
+  const zero = Number.isFinite(incr) && incr > 0 ? incr * 1e-6 : 0;
+  const clean = (v) => (Math.abs(v) <= zero ? 0 : v); // no "-0.00" from float noise
+  let label;
+  if (dec <= MAX_DEC) {
+    label = (v) => fixed(clean(v), dec);
+  } else {
+    // increment below 1e-6 (a near-constant series, a deep zoom): the shorter of fixed point with
+    // all the decimals needed ("53.1301016") and x.xxe-N with the mantissa digits needed ("3e-7")
+    const e = maxAbs > 0 ? Math.floor(Math.log10(maxAbs)) : 0;
+    const p = Math.min(12, decimalsFor(incr / 10 ** e));
+    const intDigits = Math.max(1, e + 1);
+    if (intDigits + dec <= p + 5) label = (v) => fixed(clean(v), dec);
+    else label = (v) => (clean(v) === 0 ? "0" : v.toExponential(p));
+  }
+  return splits.map((v) => (v == null || !Number.isFinite(v) ? "" : label(v)));
+}
+
+/** Axis option `values`: labels that fit the tick increment uPlot found (foundIncr). */
+function axisValues(incrs, scale) {
+  return (u, splits, axisIdx, foundSpace, foundIncr) => {
+    incrs[scale] = foundIncr;
+    return tickLabels(splits, foundIncr);
+  };
+}
+
+/**
+ * Series option `value` (the legend): the value at the cursor with one decimal more than the
+ * ticks of its axis (at least minDigits), "–" when there is none.
+ */
+function legendValue(incrs, scale, minDigits) {
+  return (u, v, seriesIdx, idx) => {
+    if (idx == null || v == null || !Number.isFinite(v)) return "–";
+    const incr = incrs[scale];
+    if (!(incr > 0)) return fixed(v, minDigits);
+    const tickDec = decimalsFor(incr);
+    if (tickDec > MAX_DEC && Math.abs(v) < 1) return tickLabels([v], incr / 10)[0]; // x.xxxe-N
+    const dec = Math.max(minDigits, Math.min(MAX_DEC, tickDec + 1));
+    return fixed(Math.abs(v) < 0.5 * 10 ** -dec ? 0 : v, dec);
+  };
+}
+
+let measureCtx = null;
+function textWidth(text) {
+  if (!measureCtx) {
+    measureCtx = document.createElement("canvas").getContext("2d");
+    measureCtx.font = FONT;
+  }
+  return measureCtx.measureText(text).width;
+}
+
+/** Axis option `size` of a vertical axis: wide enough for its longest tick label. */
+function verticalAxisSize(u, values, axisIdx, cycleNum) {
+  const a = u.axes[axisIdx];
+  if (cycleNum > 1 && a._size) return a._size; // settle: no back and forth between two widths
+  let w = 0;
+  for (const v of values ?? []) if (v) w = Math.max(w, textWidth(v));
+  return Math.max(AXIS_SIZE, Math.ceil(a.ticks.size + a.gap + w + 4));
+}
+
+/** Axis option `space` of a horizontal axis: tick spacing that leaves room for its labels. */
+function horizontalAxisSpace(u, axisIdx, min, max, dim) {
+  if (!Number.isFinite(min) || !Number.isFinite(max) || !(dim > 0)) return 50;
+  const incr = ((max - min) * 50) / dim; // roughly the increment at the default spacing
+  if (!(incr > 0)) return 50;
+  const dec = Math.min(MAX_DEC, Math.max(0, -Math.floor(Math.log10(incr))) + 1); // + 1: 0.25, 2.5
+  const widest = Math.max(textWidth(fixed(min, dec)), textWidth(fixed(max, dec)));
+  return Math.max(50, Math.ceil(widest + 14));
+}
+
+function axis(label, incrs, { scale = "x", side, grid = true } = {}) {
+  const vertical = side === 1 || side === 3;
   const a = {
     label,
     stroke: AXIS,
     font: FONT,
     labelFont: LABEL_FONT,
     labelSize: 16,
-    size: 46,
+    size: vertical ? verticalAxisSize : AXIS_SIZE,
     gap: 3,
     ticks: { stroke: GRID, width: 1, size: 4 },
     grid: { show: grid, stroke: GRID, width: 1 },
+    values: axisValues(incrs, scale),
   };
-  if (scale) a.scale = scale;
+  if (!vertical) a.space = horizontalAxisSpace;
+  if (scale !== "x") a.scale = scale;
   if (side != null) a.side = side;
   return a;
 }
@@ -79,12 +182,13 @@ export class LivePlot {
         return [a - pad, b + pad];
       };
     }
-    const axes = [axis(xLabel)];
+    const incrs = {}; // scale -> tick increment of its axis, as last drawn (for the legend)
+    const axes = [axis(xLabel, incrs)];
     let first = true;
     for (const [name, s] of Object.entries(scales)) {
       scaleOpts[name] = { auto: !s.range };
       if (s.range) scaleOpts[name].range = s.range;
-      axes.push(axis(s.label, { scale: name, side: first ? 3 : 1, grid: first }));
+      axes.push(axis(s.label, incrs, { scale: name, side: first ? 3 : 1, grid: first }));
       first = false;
     }
     const opts = {
@@ -96,16 +200,19 @@ export class LivePlot {
       legend: { show: true, live: true },
       cursor: { drag: { x: true, y: false }, points: { size: 5 } },
       series: [
-        { label: xLabel, value: fmt(xDigits) },
-        ...series.map((s, i) => ({
-          label: s.label,
-          scale: s.scale ?? Object.keys(scales)[0],
-          stroke: s.color ?? COLORS[i % COLORS.length],
-          width: 1.5,
-          points: { show: false },
-          spanGaps: false,
-          value: fmt(s.digits ?? 2),
-        })),
+        { label: xLabel, value: legendValue(incrs, "x", xDigits) },
+        ...series.map((s, i) => {
+          const scale = s.scale ?? Object.keys(scales)[0];
+          return {
+            label: s.label,
+            scale,
+            stroke: s.color ?? COLORS[i % COLORS.length],
+            width: 1.5,
+            points: { show: false },
+            spanGaps: false,
+            value: legendValue(incrs, scale, s.digits ?? 2),
+          };
+        }),
       ],
       hooks: {
         setSelect: [
