@@ -69,7 +69,7 @@ assert ref["wrongToken"]["level"] == 2 and ref["wrongToken"]["message"] == "refu
 assert ref["noToken"]["level"] == 2 and ref["noToken"]["message"].startswith("refused: token: missing"), ref
 assert ref["offSphere"]["message"] == "refused: lat_deg: 95 outside [-90.0, 90.0]", ref
 acc = live["abortAccepted"]
-assert acc and acc["level"] == 0 and acc["message"] == "accepted: abort sent to the flight computer", acc
+assert acc and acc["level"] == 0 and acc["message"] == "accepted: abort queued for the flight computer", acc
 sent, seen = int(live["abortSentAtNs"]), live["abortPhaseAtNs"]
 assert seen is not None, f"guidance never reported its abort phase; phases {live['phases']}"
 assert 5e9 <= sent <= int(seen) <= sent + 5e9, (sent, seen)  # the next guidance cycles, via the 20 Hz drains

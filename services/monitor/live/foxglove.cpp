@@ -145,11 +145,14 @@ std::vector<std::string> ClientSession::on_text(std::string_view text) {
       return {error_status("unsubscribe: subscriptionIds must be an array")};
     }
     for (const json& v : *ids) {
-      if (!v.is_number_integer()) {
-        replies.push_back(error_status("unsubscribe: subscriptionIds holds a non-integer"));
+      const json wrapped = {{"id", v}};
+      std::uint32_t id = 0;
+      if (!get_id(wrapped, "id", id)) {
+        replies.push_back(
+            error_status("unsubscribe: subscriptionIds holds " + v.dump() + ", not an integer in [0, 2^32)"));
         continue;
       }
-      const auto it = by_subscription_.find(static_cast<std::uint32_t>(v.get<std::int64_t>()));
+      const auto it = by_subscription_.find(id);
       if (it == by_subscription_.end()) {
         continue;  // unsubscribing twice is harmless
       }
@@ -191,9 +194,13 @@ std::vector<std::string> ClientSession::on_text(std::string_view text) {
       return {error_status("unadvertise: channelIds must be an array")};
     }
     for (const json& v : *ids) {
-      if (v.is_number_integer()) {
-        client_channels_.erase(static_cast<std::uint32_t>(v.get<std::int64_t>()));
+      const json wrapped = {{"id", v}};
+      std::uint32_t id = 0;
+      if (!get_id(wrapped, "id", id)) {
+        replies.push_back(error_status("unadvertise: channelIds holds " + v.dump() + ", not an integer in [0, 2^32)"));
+        continue;
       }
+      client_channels_.erase(id);
     }
     return replies;
   }
@@ -296,8 +303,13 @@ std::optional<OperatorRequest> parse_operator_request(std::string_view text, con
   }
   const auto angle = [&](const char* field, double bound, double& out) {
     const auto it = j.find(field);
-    if (it == j.end() || !it->is_number()) {
+    if (it == j.end()) {
       error = std::string(field) + ": missing (retarget needs lat_deg and lon_deg)";
+      return false;
+    }
+    if (!it->is_number()) {
+      error = std::string(field) + ": " + it->dump() + " is not a number in [-" + json(bound).dump() + ", " +
+              json(bound).dump() + "]";
       return false;
     }
     out = it->get<double>();

@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <array>
 #include <boost/asio.hpp>
 #include <boost/beast/core.hpp>
@@ -26,22 +27,30 @@ using namespace std::chrono_literals;
 /// Queued posts from publish() not yet run on the server's thread, beyond which publish() drops.
 constexpr std::uint64_t kMaxPendingPosts = 100'000;
 
-/// Whether a Sec-WebSocket-Protocol header offers our subprotocol (a comma-separated list).
-bool offers_subprotocol(std::string_view header) {
-  while (!header.empty()) {
-    const std::size_t comma = header.find(',');
-    std::string_view item = header.substr(0, comma);
-    while (!item.empty() && (item.front() == ' ' || item.front() == '\t')) item.remove_prefix(1);
-    while (!item.empty() && (item.back() == ' ' || item.back() == '\t')) item.remove_suffix(1);
-    if (item == kSubprotocol) {
+/// Connections at once (HTTP and WebSocket) per allowed client, beyond which a new one is closed.
+constexpr std::uint64_t kMaxConnectionsPerClient = 4;
+
+/// Whether a Host header names this server (127.0.0.1, localhost or [::1] with its port): a
+/// page on another name reaching 127.0.0.1 by DNS rebinding is refused.
+bool host_is_ours(std::string_view host, std::uint16_t port) {
+  const std::string p = ":" + std::to_string(port);
+  for (const char* name : {"127.0.0.1", "localhost", "[::1]"}) {
+    if (host == std::string(name) + p) {
       return true;
     }
-    if (comma == std::string_view::npos) {
-      break;
-    }
-    header.remove_prefix(comma + 1);
   }
   return false;
+}
+
+/// Whether a WebSocket handshake's Origin may connect: none (a program, not a page), this
+/// server's own pages, or Foxglove's web app.
+bool origin_allowed(std::string_view origin, std::uint16_t port) {
+  if (origin.empty()) {
+    return true;
+  }
+  const std::string p = ":" + std::to_string(port);
+  return origin == "http://127.0.0.1" + p || origin == "http://localhost" + p || origin == "http://[::1]" + p ||
+         origin == "https://app.foxglove.dev";
 }
 
 const char* mime_type(const std::filesystem::path& p) {
@@ -55,8 +64,9 @@ const char* mime_type(const std::filesystem::path& p) {
   return "application/octet-stream";
 }
 
-/// The file a request target names under the static folder, or "" when it names none (no "..",
-/// no backslash, no NUL, nothing but an absolute path).
+/// The file a request target names under the static folder, or "" when it names none: no "..",
+/// no "//" (root / "/etc/passwd" would be /etc/passwd), no backslash, no NUL, and what is left
+/// must still lie under the folder once both are made canonical.
 std::filesystem::path static_file(const std::filesystem::path& root, std::string_view target) {
   if (root.empty()) {
     return {};
@@ -64,14 +74,25 @@ std::filesystem::path static_file(const std::filesystem::path& root, std::string
   const std::size_t q = target.find_first_of("?#");
   std::string_view path = target.substr(0, q);
   if (path.empty() || path.front() != '/' || path.find("..") != std::string_view::npos ||
-      path.find('\\') != std::string_view::npos || path.find('\0') != std::string_view::npos) {
+      path.find("//") != std::string_view::npos || path.find('\\') != std::string_view::npos ||
+      path.find('\0') != std::string_view::npos) {
     return {};
   }
   std::string rel(path.substr(1));
   if (rel.empty() || rel.back() == '/') {
     rel += "index.html";
   }
-  return root / rel;
+  if (std::filesystem::path(rel).has_root_path()) {
+    return {};
+  }
+  std::error_code ec;
+  const std::filesystem::path base = std::filesystem::weakly_canonical(root, ec);
+  const std::filesystem::path file = std::filesystem::weakly_canonical(root / rel, ec);
+  if (ec) {
+    return {};
+  }
+  const auto [b, f] = std::mismatch(base.begin(), base.end(), file.begin(), file.end());
+  return b == base.end() ? file : std::filesystem::path();
 }
 
 }  // namespace
@@ -97,6 +118,9 @@ struct LiveServer::Impl {
   bool stopping = false;
 
   std::atomic<std::uint64_t> pending{0};
+  std::atomic<std::uint64_t> connections{0};  ///< HTTP and WebSocket connections open
+  std::atomic<std::uint64_t> websockets{0};   ///< WebSocket sessions, handshake done or not
+  bool stopped = false;
   std::atomic<std::uint64_t> clients_connected{0};
   std::atomic<std::uint64_t> clients_now{0};
   std::atomic<std::uint64_t> messages_sent{0};
@@ -120,12 +144,17 @@ struct LiveServer::Impl {
 class WsSession : public std::enable_shared_from_this<WsSession> {
  public:
   WsSession(tcp::socket socket, LiveServer::Impl& srv)
-      : ws_(std::move(socket)), srv_(srv), proto_(&srv.channels, srv.opts.client_publish) {}
+      : ws_(std::move(socket)), srv_(srv), proto_(&srv.channels, srv.opts.client_publish) {
+    ++srv_.connections;
+    ++srv_.websockets;
+  }
 
   ~WsSession() {
     if (registered_) {
       --srv_.clients_now;
     }
+    --srv_.websockets;
+    --srv_.connections;
   }
 
   void start(http::request<http::string_body> req) {
@@ -165,19 +194,19 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
   }
 
   void send_time(std::uint64_t t_ns) {
+    if (queued_bytes_ + 9 > srv_.opts.client_queue_bytes) {
+      return;  // a later time frame supersedes it
+    }
     const auto f = time_frame(t_ns);
     enqueue(Frame{false, false, std::string(f.begin(), f.end()), nullptr});
   }
 
   void send_text(std::string text) { enqueue(Frame{true, false, std::move(text), nullptr}); }
 
+  /// Sends what is queued, then the close (the server's 1 s deadline bounds a client that
+  /// does not read).
   void close() {
     closing_ = true;
-    // Whatever is queued behind the frame being written is not sent; the close follows it.
-    while (queue_.size() > (writing_ ? 1U : 0U)) {
-      queued_bytes_ -= queue_.back().size();
-      queue_.pop_back();
-    }
     if (!writing_) {
       do_close();
     }
@@ -244,6 +273,12 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
     for (auto& r : replies) {
       send_text(std::move(r));
     }
+    // A client that sends without reading our replies is not read again until its queue has
+    // room: the queue stays bounded whatever it sends.
+    if (queued_bytes_ > srv_.opts.client_queue_bytes) {
+      read_paused_ = true;
+      return;
+    }
     read();
   }
 
@@ -290,6 +325,10 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
       queued_bytes_ = 0;
       return;
     }
+    if (read_paused_ && !closing_ && queued_bytes_ <= srv_.opts.client_queue_bytes / 2) {
+      read_paused_ = false;
+      read();
+    }
     write_next();
   }
 
@@ -311,6 +350,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
   bool closing_ = false;
   bool close_sent_ = false;
   bool registered_ = false;
+  bool read_paused_ = false;
   std::uint64_t dropped_ = 0;
   std::chrono::steady_clock::time_point last_warning_{};
 };
@@ -318,7 +358,10 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
 /// One HTTP connection: static files, or the upgrade to a WebSocket session.
 class HttpSession : public std::enable_shared_from_this<HttpSession> {
  public:
-  HttpSession(tcp::socket socket, LiveServer::Impl& srv) : stream_(std::move(socket)), srv_(srv) {}
+  HttpSession(tcp::socket socket, LiveServer::Impl& srv) : stream_(std::move(socket)), srv_(srv) { ++srv_.connections; }
+  ~HttpSession() { --srv_.connections; }
+  HttpSession(const HttpSession&) = delete;
+  HttpSession& operator=(const HttpSession&) = delete;
 
   void start() { read(); }
 
@@ -337,12 +380,18 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
       return;
     }
     ++srv_.http_requests;
+    if (!host_is_ours(req_[http::field::host], srv_.port)) {
+      return send_error(http::status::forbidden, "Host must be 127.0.0.1:" + std::to_string(srv_.port) + "\n");
+    }
     if (websocket::is_upgrade(req_)) {
-      if (!offers_subprotocol(req_[http::field::sec_websocket_protocol])) {
+      if (!origin_allowed(req_[http::field::origin], srv_.port)) {
+        return send_error(http::status::forbidden, "a page of another origin may not open the stream\n");
+      }
+      if (!http::token_list{req_[http::field::sec_websocket_protocol]}.exists(kSubprotocol)) {
         return send_error(http::status::bad_request,
                           std::string("the WebSocket stream speaks only the subprotocol ") + kSubprotocol + "\n");
       }
-      if (srv_.clients_now.load() >= srv_.opts.max_clients) {
+      if (srv_.websockets.load() >= srv_.opts.max_clients) {
         return send_error(http::status::service_unavailable,
                           "more than " + std::to_string(srv_.opts.max_clients) + " clients at once\n");
       }
@@ -409,11 +458,20 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
 };
 
 void LiveServer::Impl::accept() {
-  acceptor.async_accept(asio::make_strand(ioc), [this](beast::error_code ec, tcp::socket socket) {
+  acceptor.async_accept(ioc, [this](beast::error_code ec, tcp::socket socket) {
     if (stopping) {
       return;
     }
-    if (!ec) {
+    if (ec) {
+      // Out of file descriptors, say: try again in 100 ms instead of spinning on the error.
+      auto retry = std::make_shared<asio::steady_timer>(ioc, 100ms);
+      retry->async_wait([this, retry](beast::error_code) { accept(); });
+      return;
+    }
+    if (connections.load() >= opts.max_clients * kMaxConnectionsPerClient) {
+      beast::error_code ignored;
+      socket.close(ignored);  // too many connections at once: this one is closed unread
+    } else {
       std::make_shared<HttpSession>(std::move(socket), *this)->start();
     }
     accept();
@@ -439,6 +497,10 @@ LiveServer::LiveServer(LiveServerOptions options, std::vector<LiveChannel> chann
   const asio::ip::address addr = asio::ip::make_address(s.opts.address, ec);
   if (ec) {
     throw std::invalid_argument("live: address '" + s.opts.address + "' is not an IP address");
+  }
+  if (!addr.is_loopback()) {
+    throw std::invalid_argument("live: address '" + s.opts.address +
+                                "' is not a loopback address (127.0.0.0/8 or ::1): the stream stays on this host");
   }
   const auto listen_on = [&](std::uint16_t port) {
     beast::error_code e;
@@ -487,7 +549,15 @@ LiveServer::LiveServer(LiveServerOptions options, std::vector<LiveChannel> chann
 }
 
 LiveServer::~LiveServer() {
+  stop();
+}
+
+void LiveServer::stop() {
   Impl& s = *impl_;
+  if (s.stopped) {
+    return;
+  }
+  s.stopped = true;
   // Close every client (after the frame it is being sent), give them a second to go, then stop.
   asio::post(s.ioc, [&s] {
     s.stopping = true;
@@ -515,7 +585,7 @@ std::string LiveServer::url() const {
 void LiveServer::publish(std::uint32_t channel_id, std::uint64_t log_time_ns, const std::uint8_t* data,
                          std::size_t size) {
   Impl& s = *impl_;
-  if (s.clients_now.load(std::memory_order_relaxed) == 0) {
+  if (s.clients_now.load(std::memory_order_relaxed) == 0 || s.stopped) {
     return;
   }
   if (s.pending.load(std::memory_order_relaxed) > kMaxPendingPosts) {

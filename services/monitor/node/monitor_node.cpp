@@ -1,10 +1,15 @@
 #include "node/monitor_node.hpp"
 
 #include <fastrtps/config.h>
+#include <fcntl.h>
+#include <unistd.h>
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include <atomic>
+#include <cerrno>
 #include <chrono>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -119,16 +124,21 @@ std::string live_token() {
   return t;
 }
 
-/// OUT/live.json: where the stream is and the operator token (readable by its owner only).
+/// OUT/live.json: where the stream is and the operator token, created readable by its owner
+/// only (never for an instant by others); throws naming the file when it cannot be written.
 void write_live_file(const std::filesystem::path& path, const std::string& url, const std::string& http,
                      const std::string& token) {
-  {
-    std::ofstream f(path);
-    f << nlohmann::json{{"url", url}, {"console", http}, {"token", token}}.dump(2) << "\n";
+  ::unlink(path.c_str());  // an older file keeps its mode: start from none
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0600);
+  const std::string text = nlohmann::json{{"url", url}, {"console", http}, {"token", token}}.dump(2) + "\n";
+  const bool ok = fd >= 0 && ::write(fd, text.data(), text.size()) == static_cast<ssize_t>(text.size());
+  const int err = errno;
+  if (fd >= 0) {
+    ::close(fd);
   }
-  std::error_code ec;
-  std::filesystem::permissions(path, std::filesystem::perms::owner_read | std::filesystem::perms::owner_write,
-                               std::filesystem::perm_options::replace, ec);
+  if (!ok) {
+    throw std::runtime_error(path.string() + ": cannot write: " + std::strerror(err));
+  }
 }
 
 /// The console built next to this executable (<build>/console beside <build>/bin), or "" when
@@ -265,6 +275,7 @@ int run_monitor_node(const dds::ServiceOptions& opts) {
   std::mutex commands_mu;
   std::vector<live::OperatorRequest> commands;  // accepted on the server's thread, sent from this one
   std::unique_ptr<live::LiveServer> live_server;
+  std::atomic<bool> taking_commands{true};  // until the run's loop ends: later ones would never go out
   std::unique_ptr<dds::Writer<msg::BenchControl>> command_w;
   const std::string token = opts.live_port >= 0 ? live_token() : "";
   if (opts.live_port >= 0) {
@@ -286,12 +297,15 @@ int run_monitor_node(const dds::ServiceOptions& opts) {
       if (!r) {
         return {false, error};
       }
+      if (!taking_commands.load()) {
+        return {false, "the run is ending: no more commands go out"};
+      }
       const std::scoped_lock lock(commands_mu);
       if (commands.size() >= 64) {
         return {false, "64 commands are waiting to be sent already"};
       }
       commands.push_back(*r);
-      return {true, std::string(live::command_name(r->command)) + " sent to the flight computer"};
+      return {true, std::string(live::command_name(r->command)) + " queued for the flight computer"};
     };
     try {
       live_server = std::make_unique<live::LiveServer>(lo, tap.channels, on_publication);
@@ -423,6 +437,10 @@ int run_monitor_node(const dds::ServiceOptions& opts) {
       last_flush = wall_ns();
     }
   }
+  taking_commands = false;
+  if (live_server) {
+    send_operator_commands();  // what was accepted before the loop ended still goes out
+  }
   // End of run: the data writers flush (wait for our acknowledgements) and then leave; record
   // until every one of them is gone so nothing in flight is lost.
   if (!recording_failed) {
@@ -446,8 +464,10 @@ int run_monitor_node(const dds::ServiceOptions& opts) {
   live::LiveStats live_stats;
   if (live_server) {
     live_server->set_time(tap.sim_time_ns);
+    live_server->stop();  // each client gets what is queued for it, then the close (1 s at most)
     live_stats = live_server->stats();
-    live_server.reset();  // the clients are closed once they have what was recorded
+    tap.server = nullptr;
+    live_server.reset();
   }
 
   nlohmann::json j;

@@ -69,6 +69,11 @@ TEST(LiveProtocolTest, ASubscriptionMapsTheClientsIdToTheChannelUntilUnsubscribe
   EXPECT_TRUE(c.on_text(R"({"op":"unsubscribe","subscriptionIds":[7]})").empty());
   EXPECT_FALSE(c.subscription_for(1).has_value());
   EXPECT_EQ(c.subscriptions(), 1U);
+  // 2^32 is not subscription 0 (no wrap-around): refused, and 0 stays.
+  EXPECT_NE(one(c.on_text(R"({"op":"unsubscribe","subscriptionIds":[4294967296]})"))["message"].get<std::string>().find(
+                "not an integer in [0, 2^32)"),
+            std::string::npos);
+  EXPECT_EQ(c.subscription_for(2), 0U);
 }
 
 TEST(LiveProtocolTest, BadSubscriptionsAreRefusedOneByOneNamingWhatWasWrong) {
@@ -163,6 +168,8 @@ TEST(LiveProtocolTest, ARetargetNeedsASiteOnTheSphere) {
   EXPECT_FALSE(parse_operator_request(R"({"command":"retarget","token":"t","lat_deg":0,"lon_deg":-181})", "t", e));
   EXPECT_EQ(e, "lon_deg: -181 outside [-180.0, 180.0]");
   EXPECT_FALSE(parse_operator_request(R"({"command":"retarget","token":"t","lat_deg":"1","lon_deg":0})", "t", e));
+  EXPECT_EQ(e, R"(lat_deg: "1" is not a number in [-90.0, 90.0])");
+  EXPECT_FALSE(parse_operator_request(R"({"command":"retarget","token":"t","lon_deg":0})", "t", e));
   EXPECT_NE(e.find("lat_deg: missing"), std::string::npos);
   EXPECT_FALSE(parse_operator_request(R"({"command":"land","token":"t"})", "t", e));
   EXPECT_NE(e.find("'land' is not one of"), std::string::npos);

@@ -44,12 +44,15 @@ struct Client {
   asio::io_context ioc;
   websocket::stream<tcp::socket> ws{ioc};
 
-  explicit Client(std::uint16_t port, const char* subprotocol = kSubprotocol) {
+  explicit Client(std::uint16_t port, const char* subprotocol = kSubprotocol, const char* origin = nullptr) {
     tcp::resolver resolver(ioc);
     asio::connect(ws.next_layer(), resolver.resolve("127.0.0.1", std::to_string(port)));
-    ws.set_option(websocket::stream_base::decorator([subprotocol](websocket::request_type& req) {
+    ws.set_option(websocket::stream_base::decorator([subprotocol, origin](websocket::request_type& req) {
       if (subprotocol != nullptr) {
         req.set(http::field::sec_websocket_protocol, subprotocol);
+      }
+      if (origin != nullptr) {
+        req.set(http::field::origin, origin);
       }
     }));
     websocket::response_type res;
@@ -144,6 +147,11 @@ TEST(LiveServerTest, AHandshakeWithoutTheSubprotocolIsRefused) {
   EXPECT_THROW(Client(server.port(), "foxglove.websocket.v2"), boost::system::system_error);
   Client ok(server.port(), "other, foxglove.websocket.v1");  // one of several offered
   EXPECT_EQ(ok.next_json()["op"], "serverInfo");
+  // A page of another origin may not open the stream; the server's own pages may.
+  EXPECT_THROW(Client(server.port(), kSubprotocol, "http://evil.example"), boost::system::system_error);
+  const std::string own = "http://127.0.0.1:" + std::to_string(server.port());
+  Client page(server.port(), kSubprotocol, own.c_str());
+  EXPECT_EQ(page.next_json()["op"], "serverInfo");
 }
 
 TEST(LiveServerTest, ASlowClientIsThinnedWhileAFastOneGetsEveryMessage) {
@@ -225,14 +233,15 @@ TEST(LiveServerTest, ACommandIsAcceptedOrRefusedAndTheClientIsToldWhy) {
   EXPECT_EQ(server.stats().client_errors, 2U);
 }
 
-/// One HTTP request: status and body.
-std::pair<unsigned, std::string> http_request(std::uint16_t port, http::verb verb, const std::string& target) {
+/// One HTTP request: status and body (Host: 127.0.0.1:PORT unless given).
+std::pair<unsigned, std::string> http_request(std::uint16_t port, http::verb verb, const std::string& target,
+                                              const std::string& host = "") {
   asio::io_context ioc;
   beast::tcp_stream stream(ioc);
   tcp::resolver resolver(ioc);
   stream.connect(resolver.resolve("127.0.0.1", std::to_string(port)));
   http::request<http::string_body> req{verb, target, 11};
-  req.set(http::field::host, "127.0.0.1");
+  req.set(http::field::host, host.empty() ? "127.0.0.1:" + std::to_string(port) : host);
   http::write(stream, req);
   beast::flat_buffer b;
   http::response<http::string_body> res;
@@ -252,6 +261,17 @@ TEST(LiveServerTest, HttpServesTheConsoleFolderAndNothingOutsideIt) {
   EXPECT_EQ(http_request(server.port(), http::verb::get, "/js/app.js?v=2").second, "let x = 1;");
   EXPECT_EQ(http_request(server.port(), http::verb::get, "/../" + dir.filename().string() + "/index.html").first, 404U);
   EXPECT_EQ(http_request(server.port(), http::verb::get, "/missing.html").first, 404U);
+  // An absolute path after the first slash would leave the folder (root / "/etc" is /etc).
+  EXPECT_EQ(http_request(server.port(), http::verb::get, "/" + (dir / "index.html").string()).first, 404U);
+  EXPECT_EQ(http_request(server.port(), http::verb::get, "//etc/hostname").first, 404U);
+  // So would a link inside it that points out.
+  std::filesystem::create_symlink("/etc/hostname", dir / "out.txt");
+  EXPECT_EQ(http_request(server.port(), http::verb::get, "/out.txt").first, 404U);
+  // A name other than this server's (DNS rebinding) is refused.
+  EXPECT_EQ(http_request(server.port(), http::verb::get, "/", "evil.example:" + std::to_string(server.port())).first,
+            403U);
+  EXPECT_EQ(http_request(server.port(), http::verb::get, "/", "localhost:" + std::to_string(server.port())).first,
+            200U);
   EXPECT_EQ(http_request(server.port(), http::verb::post, "/").first, 405U);
   std::filesystem::remove_all(dir);
 }
@@ -271,6 +291,13 @@ TEST(LiveServerTest, ATakenPortFallsBackToAFreeOneOrFailsNamingTheAddress) {
   }
   o.address = "localhost:80";
   EXPECT_THROW(LiveServer(o, channels(), {}), std::invalid_argument);
+  o.address = "0.0.0.0";  // every interface: the stream would leave the host
+  try {
+    LiveServer any(o, channels(), {});
+    ADD_FAILURE() << "listened on 0.0.0.0";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("not a loopback address"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

@@ -18,13 +18,15 @@
 
 namespace lunar::live {
 
+/// How the server listens and whom it serves.
 struct LiveServerOptions {
+  /// A loopback address (127.0.0.0/8 or ::1): the stream never leaves the host.
   std::string address = "127.0.0.1";
   /// TCP port; 0 takes a free one (port() tells which).
   std::uint16_t port = 8765;
   /// When the port is taken, take a free one instead of failing (and say so in the log).
   bool fallback_to_free_port = true;
-  std::string name = "lunar-monitor";
+  std::string name = "lunar-monitor";           ///< serverInfo name
   std::map<std::string, std::string> metadata;  ///< serverInfo metadata (scenario, run id...)
   /// Bytes queued for one client beyond which its new messages are dropped.
   std::size_t client_queue_bytes = 4 * 1024 * 1024;
@@ -39,19 +41,19 @@ struct LiveServerOptions {
 /// Counters of the stream (all clients since start).
 struct LiveStats {
   std::uint64_t clients_connected = 0;  ///< WebSocket sessions opened
-  std::uint64_t clients_now = 0;
-  std::uint64_t messages_sent = 0;     ///< Message Data frames written to clients
-  std::uint64_t messages_dropped = 0;  ///< thinned: dropped because a client's queue was full
+  std::uint64_t clients_now = 0;        ///< WebSocket sessions open now
+  std::uint64_t messages_sent = 0;      ///< Message Data frames written to clients
+  std::uint64_t messages_dropped = 0;   ///< thinned: dropped because a client's queue was full
   std::uint64_t bytes_sent = 0;
-  std::uint64_t http_requests = 0;
+  std::uint64_t http_requests = 0;  ///< HTTP requests read (upgrades included)
   std::uint64_t client_errors = 0;  ///< malformed or refused client messages
 };
 
 /// What the owner says of a client publication: accepted or refused, and a message saying what was
 /// done or why not (sent back to that client as an info or error status).
 struct PublicationVerdict {
-  bool accepted = false;
-  std::string message;
+  bool accepted = false;  ///< taken (an info status) or refused (an error status)
+  std::string message;    ///< what was done, or the reason of the refusal
 };
 /// Called on the server's thread for every client publication.
 using PublicationHandler = std::function<PublicationVerdict(const ClientPublication&)>;
@@ -62,6 +64,7 @@ class LiveServer {
   /// std::runtime_error naming the address when it cannot listen), then
   /// serves on its own thread until destroyed.
   LiveServer(LiveServerOptions options, std::vector<LiveChannel> channels, PublicationHandler on_publication);
+  /// Stops (see stop()).
   ~LiveServer();
   LiveServer(const LiveServer&) = delete;
   LiveServer& operator=(const LiveServer&) = delete;
@@ -78,7 +81,13 @@ class LiveServer {
   /// A status message to every client (a command's outcome, the verdict).
   void broadcast_status(StatusLevel level, const std::string& message);
 
+  /// The counters so far (after stop(): final).
   LiveStats stats() const;
+
+  /// Closes every client once what is queued for it is sent, and stops the server's thread.
+  /// Blocks up to 1 s (a client that does not read is cut off then). publish() after it does
+  /// nothing. Idempotent.
+  void stop();
 
   /// The implementation (named here so its sessions, in the .cpp, can refer to it).
   struct Impl;
