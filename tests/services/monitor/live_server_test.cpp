@@ -276,6 +276,38 @@ TEST(LiveServerTest, HttpServesTheConsoleFolderAndNothingOutsideIt) {
   std::filesystem::remove_all(dir);
 }
 
+TEST(LiveServerTest, ConnectionsBeyondTheCapAreClosedUnread) {
+  LiveServerOptions o = free_port();
+  o.max_clients = 2;  // the cap: 4 connections a client, 8 in all
+  LiveServer server(o, channels(), {});
+  asio::io_context ioc;
+  std::vector<std::unique_ptr<tcp::socket>> open;
+  const tcp::endpoint ep(asio::ip::make_address("127.0.0.1"), server.port());
+  for (int i = 0; i < 8; ++i) {
+    open.push_back(std::make_unique<tcp::socket>(ioc));
+    open.back()->connect(ep);
+  }
+  // The ninth is accepted and closed at once: its first read ends, well before the 30 s an
+  // accepted connection is given to send its request (the read is given 5 s).
+  tcp::socket ninth(ioc);
+  ninth.connect(ep);
+  char byte = 0;
+  beast::error_code ec = asio::error::would_block;
+  ninth.async_read_some(asio::buffer(&byte, 1), [&ec](beast::error_code e, std::size_t) { ec = e; });
+  ioc.run_for(5s);
+  EXPECT_EQ(ec, asio::error::eof) << ec.message();
+  // One of the eight closed: a new one is served again.
+  open.front()->close();
+  open.erase(open.begin());
+  ASSERT_TRUE(eventually([&] {
+    try {
+      return http_request(server.port(), http::verb::get, "/").first == 404U;  // no console folder here
+    } catch (const boost::system::system_error&) {
+      return false;
+    }
+  }));
+}
+
 TEST(LiveServerTest, ATakenPortFallsBackToAFreeOneOrFailsNamingTheAddress) {
   LiveServer first(free_port(), channels(), {});
   LiveServerOptions o;
