@@ -16,7 +16,10 @@ if ! cmp -s "$src/package-lock.json" "$work/node_modules/.lunar-console-lock" 2>
 fi
 rm -rf "$work/src"
 cp -r "$src/src" "$work/src"
-(cd "$work" && ./node_modules/.bin/esbuild src/main.js --bundle --format=esm --minify --log-level=warning \
-  --outfile="$out/console.js.part")
-cp "$src/index.html" "$src/src/style.css" "$work/node_modules/uplot/dist/uPlot.min.css" "$out/"
+# The source map names each frame of a page error's stack (integration.console prints it).
+rm -rf "$work/dist"
+(cd "$work" && ./node_modules/.bin/esbuild src/main.js --bundle --format=esm --minify --sourcemap --log-level=warning \
+  --outfile=dist/console.js)
+cp "$src/index.html" "$src/src/style.css" "$work/node_modules/uplot/dist/uPlot.min.css" "$work/dist/console.js.map" "$out/"
+cp "$work/dist/console.js" "$out/console.js.part"
 mv "$out/console.js.part" "$out/console.js"

@@ -141,6 +141,10 @@ add_test(NAME integration.console
           ${CMAKE_CURRENT_BINARY_DIR}/integration-console)
 set_tests_properties(integration.console PROPERTIES LABELS integration RESOURCE_LOCK dds_shm TIMEOUT 600
                      ENVIRONMENT "${LUNAR_TEST_ENV}")
+# The console's axis numbers (ticks, ranges, labels), its pure module run by node's test runner.
+find_program(NODE_EXECUTABLE node REQUIRED)
+add_test(NAME console.ticks COMMAND ${NODE_EXECUTABLE} --test ${CMAKE_CURRENT_SOURCE_DIR}/monitor/console/ticks_test.mjs)
+set_tests_properties(console.ticks PROPERTIES LABELS unit TIMEOUT 60)
 add_test(NAME integration.bench_realtime
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/bench_realtime_test.sh $<TARGET_FILE_DIR:lunar-bench>
           ${CMAKE_CURRENT_BINARY_DIR}/integration-realtime)

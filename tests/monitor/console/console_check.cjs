@@ -33,7 +33,7 @@ async function main(url, screenshot, outFile) {
   const out = { errors: [], requests: [], phases: [], counts: null, points: null };
   try {
     const page = await browser.newPage({ viewport: { width: 1600, height: 1000 } });
-    page.on("pageerror", (e) => out.errors.push(`pageerror: ${e.message}`));
+    page.on("pageerror", (e) => out.errors.push(`pageerror: ${e.stack || e.message}`));
     page.on("console", (m) => {
       if (m.type() === "error") out.errors.push(`console: ${m.text()}`);
     });

@@ -1,6 +1,7 @@
 // uPlot charts in the dark theme, sized to their container, redrawn by the caller's tick.
 
 import uPlot from "uplot";
+import { MAX_DEC, decimalsFor, fixed, paddedRange, tickLabels, tickSplits } from "./ticks.js";
 
 const AXIS = "#9aa4b8";
 const GRID = "#262c38";
@@ -30,56 +31,9 @@ function withCpuCanvas(fn) {
   }
 }
 
-// ---------------------------------------------------------------------------------------------
 // Number labels. uPlot's default (Intl, at most 3 decimals) prints the same label for distinct
 // ticks of a small range ("100 100 100" for 99.9..100.1 km, "0 0 0" for a few mm): the tick labels
-// here take as many decimals as the tick increment needs, the legend one more.
-
-const MAX_DEC = 6; // decimals for an increment of 1e-6 or more (finer: see tickLabels)
-const numFormats = new Map();
-
-/** en-US format with exactly dec decimals and thousands separators ("1,500.25"). */
-function fixed(v, dec) {
-  let f = numFormats.get(dec);
-  if (!f) {
-    f = new Intl.NumberFormat("en-US", { minimumFractionDigits: dec, maximumFractionDigits: dec });
-    numFormats.set(dec, f);
-  }
-  return f.format(v);
-}
-
-/** Decimals that show every multiple of incr exactly: 0.25 -> 2, 0.5 -> 1, 2.5 -> 1, 500 -> 0. */
-export function decimalsFor(incr, max = 15) {
-  if (!(incr > 0) || !Number.isFinite(incr)) return 0;
-  let d = Math.max(0, -Math.floor(Math.log10(incr) + 1e-9));
-  for (; d < max; d++) {
-    const m = incr * 10 ** d;
-    if (Math.abs(m - Math.round(m)) <= 1e-6 * m) break;
-  }
-  return Math.min(d, max);
-}
-
-/** Labels for ticks at a spacing of incr, distinct for distinct ticks. */
-export function tickLabels(splits, incr) {
-  let maxAbs = 0;
-  for (const v of splits) if (v != null && Number.isFinite(v)) maxAbs = Math.max(maxAbs, Math.abs(v));
-  const dec = decimalsFor(incr);
-  const zero = Number.isFinite(incr) && incr > 0 ? incr * 1e-6 : 0;
-  const clean = (v) => (Math.abs(v) <= zero ? 0 : v); // no "-0.00" from float noise
-  let label;
-  if (dec <= MAX_DEC) {
-    label = (v) => fixed(clean(v), dec);
-  } else {
-    // increment below 1e-6 (a near-constant series, a deep zoom): the shorter of fixed point with
-    // all the decimals needed ("53.1301016") and x.xxe-N with the mantissa digits needed ("3e-7")
-    const e = maxAbs > 0 ? Math.floor(Math.log10(maxAbs)) : 0;
-    const p = Math.min(12, decimalsFor(incr / 10 ** e));
-    const intDigits = Math.max(1, e + 1);
-    if (intDigits + dec <= p + 5) label = (v) => fixed(clean(v), dec);
-    else label = (v) => (clean(v) === 0 ? "0" : v.toExponential(p));
-  }
-  return splits.map((v) => (v == null || !Number.isFinite(v) ? "" : label(v)));
-}
+// here take as many decimals as the tick increment needs (ticks.js), the legend one more.
 
 /** Axis option `values`: labels that fit the tick increment uPlot found (foundIncr). */
 function axisValues(incrs, scale) {
@@ -146,6 +100,8 @@ function axis(label, incrs, { scale = "x", side, grid = true } = {}) {
     ticks: { stroke: GRID, width: 1, size: 4 },
     grid: { show: grid, stroke: GRID, width: 1 },
     values: axisValues(incrs, scale),
+    // uPlot's own never ends for a scale of one value (90..90 in the pitch plot): ticks.js
+    splits: (u, axisIdx, min, max, incr) => tickSplits(min, max, incr),
   };
   if (!vertical) a.space = horizontalAxisSpace;
   if (scale !== "x") a.scale = scale;
@@ -172,14 +128,7 @@ export class LivePlot {
     if (xRange) {
       scaleOpts.x.range = (u, min, max) => {
         const r = xRange();
-        if (!r || !Number.isFinite(r[0]) || !Number.isFinite(r[1])) return [min ?? 0, max ?? 1];
-        let [a, b] = r;
-        if (a === b) {
-          a -= 0.5;
-          b += 0.5;
-        }
-        const pad = (b - a) * 0.02;
-        return [a - pad, b + pad];
+        return (r && paddedRange(r[0], r[1], 0.02)) || [min ?? 0, max ?? 1];
       };
     }
     const incrs = {}; // scale -> tick increment of its axis, as last drawn (for the legend)
