@@ -25,6 +25,7 @@ add_library(lunar_common STATIC
   src/scenario_state.cpp
   src/outcome.cpp
   src/mcap_writer.cpp
+  src/mcap_reader.cpp
   src/trajectory_recorder.cpp)
 target_include_directories(lunar_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(lunar_common PUBLIC lunar_common_core lunar_logging Eigen3::Eigen yaml-cpp

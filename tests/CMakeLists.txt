@@ -43,7 +43,8 @@ function(lunar_add_vm_test)
 endfunction()
 
 lunar_add_test(NAME common_test LABEL unit
-  SOURCES common/scenario_test.cpp common/geometry_test.cpp common/mcap_writer_test.cpp common/outcome_test.cpp
+  SOURCES common/scenario_test.cpp common/geometry_test.cpp common/mcap_writer_test.cpp common/mcap_reader_test.cpp
+          common/outcome_test.cpp
           common/duration_stats_test.cpp
   LIBS lunar::common ZLIB::ZLIB PkgConfig::ZSTD)
 lunar_add_test(NAME descent_test LABEL unit SOURCES common/descent/descent_test.cpp LIBS lunar::descent)
@@ -73,6 +74,7 @@ lunar_add_test(NAME predictor_test LABEL unit SOURCES services/guidance/predicto
 lunar_add_test(NAME guidance_no_alloc_test LABEL unit SOURCES services/guidance/guidance_no_alloc_test.cpp
   LIBS lunar_bench_core)
 lunar_add_test(NAME monitor_core_test LABEL unit SOURCES services/monitor/monitor_core_test.cpp LIBS lunar_monitor_core)
+lunar_add_test(NAME omgidl_test LABEL unit SOURCES services/monitor/omgidl_test.cpp LIBS lunar_monitor_core lunar::dds)
 # The live stream: the Foxglove WebSocket protocol core, and its server over loopback sockets.
 find_package(Boost 1.74 REQUIRED)
 lunar_add_test(NAME live_protocol_test LABEL unit SOURCES services/monitor/live_protocol_test.cpp
@@ -134,6 +136,12 @@ add_test(NAME integration.live
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/live_test.sh $<TARGET_FILE_DIR:lunar-bench>
           ${CMAKE_CURRENT_BINARY_DIR}/integration-live)
 set_tests_properties(integration.live PROPERTIES LABELS integration RESOURCE_LOCK dds_shm TIMEOUT 600
+                     ENVIRONMENT "${LUNAR_TEST_ENV}")
+# lunar-monitor info / export / replay on a recording, against @mcap/core and Foxglove's client.
+add_test(NAME integration.mcap_tools
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/mcap_tools_test.sh $<TARGET_FILE_DIR:lunar-bench>
+          ${CMAKE_CURRENT_BINARY_DIR}/integration-mcap-tools)
+set_tests_properties(integration.mcap_tools PROPERTIES LABELS integration RESOURCE_LOCK dds_shm TIMEOUT 600
                      ENVIRONMENT "${LUNAR_TEST_ENV}")
 # The console in headless chromium (playwright-core) during a real-time run.
 add_test(NAME integration.console

@@ -1,4 +1,4 @@
-add_library(lunar_monitor_core STATIC core/monitor_core.cpp)
+add_library(lunar_monitor_core STATIC core/monitor_core.cpp core/omgidl.cpp)
 target_include_directories(lunar_monitor_core PUBLIC core/include)
 target_link_libraries(lunar_monitor_core PUBLIC lunar::common PRIVATE lunar_warnings)
 
@@ -19,7 +19,7 @@ target_compile_definitions(lunar_live PUBLIC BOOST_ASIO_NO_DEPRECATED BOOST_BEAS
 # file (boost/asio/detail/impl/scheduler.ipp: this_thread is never null there); not our code.
 set_source_files_properties(live/live_server.cpp PROPERTIES COMPILE_OPTIONS -Wno-null-dereference)
 
-add_executable(lunar-monitor main.cpp node/monitor_node.cpp)
+add_executable(lunar-monitor main.cpp node/monitor_node.cpp tools/mcap_tools.cpp)
 target_include_directories(lunar-monitor PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(lunar-monitor PRIVATE lunar_monitor_core lunar_live lunar::dds spdlog::spdlog
                                             nlohmann_json::nlohmann_json lunar_warnings)

@@ -210,15 +210,14 @@ int run_monitor_node(const dds::ServiceOptions& opts) {
     }
     throw std::runtime_error(mcap.error());
   }
-  // What the run was: a Metadata record, and the scenario file itself as an attachment.
-  mcap.add_metadata("lunar_run", {{"scenario", sc.name},
-                                  {"scenario_file", opts.scenario_file},
-                                  {"domain_id", std::to_string(dds::resolve_domain_id(opts.domain_id))},
-                                  {"run_id", std::to_string(opts.run_id)},
-                                  {"mode", opts.realtime ? "realtime" : "lockstep"},
-                                  {"lunar_version", LUNAR_VERSION},
-                                  {"fastdds_version", FASTRTPS_VERSION_STR},
-                                  {"profiles_file", opts.profiles_file}});
+  // What the run was: a Metadata record (with what the console needs of the run besides the
+  // stream, for a replay: the Moon, the site, the limits), and the scenario file as an attachment.
+  std::map<std::string, std::string> run_metadata = live_metadata(sc, opts);
+  run_metadata.insert({{"scenario_file", opts.scenario_file},
+                       {"domain_id", std::to_string(dds::resolve_domain_id(opts.domain_id))},
+                       {"fastdds_version", FASTRTPS_VERSION_STR},
+                       {"profiles_file", opts.profiles_file}});
+  mcap.add_metadata("lunar_run", run_metadata);
   mcap.add_attachment(std::filesystem::path(opts.scenario_file).filename().string(), "application/yaml", 0, unix_ns(),
                       file_text(opts.scenario_file));
   StreamTracker tracker;

@@ -12,6 +12,10 @@
 //   node live_check.cjs compare OUT.json RECORDING.mcap
 //       every message the client decoded is in the recording with the same values, and on every
 //       data topic the client got all the recording has from its first message on.
+//   node live_check.cjs counts RECORDING.mcap
+//       messages per topic and chunks, as @mcap/core reads them (for lunar-monitor info).
+//   node live_check.cjs exportcheck RECORDING.mcap TOPIC FILE.csv
+//       lunar-monitor export's CSV: a row per message of TOPIC, each field the decoder's value.
 "use strict";
 const fs = require("fs");
 const WebSocket = require("ws");
@@ -264,6 +268,93 @@ async function latency(outFile, mcapFile) {
   console.log(JSON.stringify({ samples: ms.length, median_ms: q(0.5), p99_ms: q(0.99), max_ms: q(1) }));
 }
 
+function openRecording(mcapFile) {
+  return McapIndexedReader.Initialize({
+    readable: fileReadable(mcapFile),
+    decompressHandlers: { zstd: (b, n) => fzstd.decompress(b, new Uint8Array(Number(n))) },
+  });
+}
+
+async function counts(mcapFile) {
+  const r = await openRecording(mcapFile);
+  const perTopic = {};
+  for (const [, c] of r.channelsById) perTopic[c.topic] = 0;
+  for await (const m of r.readMessages()) ++perTopic[r.channelsById.get(m.channelId).topic];
+  console.log(JSON.stringify({ perTopic, chunks: r.chunkIndexes.length }));
+}
+
+/// One CSV line (RFC 4180 quoting) into its fields.
+function csvFields(line) {
+  const out = [];
+  let i = 0;
+  while (i <= line.length) {
+    if (line[i] === '"') {
+      let v = "";
+      for (i++; i < line.length; i++) {
+        if (line[i] === '"' && line[i + 1] === '"') { v += '"'; i++; }
+        else if (line[i] === '"') break;
+        else v += line[i];
+      }
+      out.push(v);
+      i += 2; // the closing quote and the comma
+    } else {
+      const j = line.indexOf(",", i);
+      const end = j < 0 ? line.length : j;
+      out.push(line.slice(i, end));
+      i = end + 1;
+    }
+  }
+  return out;
+}
+
+/// The decoded value at a column name: "header.seq", "r_I_m[2]".
+function valueAt(obj, column) {
+  let v = obj;
+  for (const part of column.split(".")) {
+    const m = /^([^[]+)((\[\d+\])*)$/.exec(part);
+    if (!m) die(`column ${column}: not a field path`);
+    v = v[m[1]];
+    for (const idx of m[2].matchAll(/\[(\d+)\]/g)) v = v[Number(idx[1])];
+  }
+  return v;
+}
+
+async function exportcheck(mcapFile, topic, csvFile) {
+  const r = await openRecording(mcapFile);
+  const [id, ch] = [...r.channelsById].find(([, c]) => c.topic === topic) || die(`${topic}: not in the recording`);
+  const s = r.schemasById.get(ch.schemaId);
+  const reader = new MessageReader(s.name, parseIDL(new TextDecoder().decode(s.data)));
+  const lines = fs.readFileSync(csvFile, "utf8").split("\n").filter((l) => l.length > 0);
+  const head = csvFields(lines[0]);
+  if (head.slice(0, 3).join(",") !== "log_time_ns,publish_time_ns,sequence") die(`CSV header: ${lines[0].slice(0, 200)}`);
+  let row = 0;
+  let checked = 0;
+  for await (const m of r.readMessages({ topics: [topic] })) {
+    if (m.channelId !== id) continue;
+    ++row;
+    if (row >= lines.length) die(`the CSV has ${lines.length - 1} rows, the recording more`);
+    const f = csvFields(lines[row]);
+    if (f.length !== head.length) die(`row ${row}: ${f.length} fields, the header ${head.length}`);
+    if (f[0] !== m.logTime.toString() || f[1] !== m.publishTime.toString() || f[2] !== String(m.sequence)) {
+      die(`row ${row}: times/sequence ${f.slice(0, 3)} vs ${m.logTime} ${m.publishTime} ${m.sequence}`);
+    }
+    const value = reader.readMessage(m.data);
+    for (let k = 3; k < head.length; k++) {
+      const v = valueAt(value, head[k]);
+      let same;
+      if (typeof v === "number") same = Number(f[k]) === v || (Number.isNaN(v) && f[k].toLowerCase() === "nan");
+      else if (typeof v === "bigint") same = f[k] === v.toString();
+      else if (typeof v === "boolean") same = f[k] === String(v);
+      else if (typeof v === "string") same = f[k] === v;
+      else die(`column ${head[k]}: a ${typeof v} in the decoded message`);
+      if (!same) die(`row ${row}, column ${head[k]}: CSV ${f[k]}, decoder ${v}`);
+      ++checked;
+    }
+  }
+  if (row !== lines.length - 1) die(`the CSV has ${lines.length - 1} rows, the recording ${row} messages`);
+  console.log(JSON.stringify({ rows: row, columns: head.length, valuesChecked: checked }));
+}
+
 const [mode, ...args] = process.argv.slice(2);
 if (mode === "watch") {
   watch(args[0], args[1], args[2], args[3] === undefined ? undefined : Number(args[3])).catch((e) => die(e.stack));
@@ -273,7 +364,12 @@ if (mode === "watch") {
   latency(args[0], args[1]).catch((e) => die(e.stack));
 } else if (mode === "compare") {
   compare(args[0], args[1]).catch((e) => die(e.stack));
+} else if (mode === "counts") {
+  counts(args[0]).catch((e) => die(e.stack));
+} else if (mode === "exportcheck") {
+  exportcheck(args[0], args[1], args[2]).catch((e) => die(e.stack));
 } else {
   die("usage: live_check.cjs watch URL TOKEN OUT.json [ABORT_AT_S] | compare OUT.json RECORDING.mcap |\n" +
-      "       count URL OUT.json [slow] | latency OUT.json RECORDING.mcap");
+      "       count URL OUT.json [slow] | latency OUT.json RECORDING.mcap | counts RECORDING.mcap |\n" +
+      "       exportcheck RECORDING.mcap TOPIC FILE.csv");
 }
