@@ -7,28 +7,12 @@
 #include <cstdio>
 #include <cstring>
 
+#include "mcap_records.hpp"
+
 namespace lunar {
 namespace {
 
-constexpr std::uint8_t kMagic[8] = {0x89, 'M', 'C', 'A', 'P', '0', '\r', '\n'};
-enum : std::uint8_t {
-  kHeader = 0x01,
-  kFooter = 0x02,
-  kSchema = 0x03,
-  kChannel = 0x04,
-  kMessage = 0x05,
-  kChunk = 0x06,
-  kMessageIndex = 0x07,
-  kChunkIndex = 0x08,
-  kAttachment = 0x09,
-  kAttachmentIndex = 0x0A,
-  kStatistics = 0x0B,
-  kMetadata = 0x0C,
-  kMetadataIndex = 0x0D,
-  kSummaryOffset = 0x0E,
-  kDataEnd = 0x0F,
-};
-constexpr std::uint64_t kRecordHead = 9;  // opcode + uint64 length
+using namespace mcap_records;  // NOLINT(google-build-using-namespace): the format's names
 constexpr std::uint64_t kFooterRecord = kRecordHead + 8 + 8 + 4;
 /// A chunk's records uncompressed: more than this is refused (ours are 1 MiB).
 constexpr std::uint64_t kMaxChunkBytes = 1ULL << 30U;
