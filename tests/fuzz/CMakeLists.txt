@@ -24,3 +24,30 @@ else()
 endif()
 set_tests_properties(fuzz.can_decode PROPERTIES LABELS unit TIMEOUT 120
                      ENVIRONMENT "ASAN_OPTIONS=detect_leaks=1:abort_on_error=0;UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1")
+
+# libFuzzer on the MCAP reader and the IDL decoder of lunar-monitor info / export / replay; the
+# seeds are small recordings (real schemas and messages of three topics, zstd and stored chunks).
+set(mcap_fuzz_src ${CMAKE_CURRENT_SOURCE_DIR}/mcap_read_fuzz.cpp)
+set(mcap_fuzz_inputs ${mcap_fuzz_src} ${CMAKE_SOURCE_DIR}/common/src/mcap_reader.cpp
+                     ${CMAKE_SOURCE_DIR}/services/monitor/core/omgidl.cpp)
+set(mcap_fuzz_bin ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}/mcap_read_fuzz)
+if(LUNAR_CLANGXX_FUZZ)
+  add_custom_command(OUTPUT ${mcap_fuzz_bin}
+    COMMAND ${LUNAR_CLANGXX_FUZZ} -std=c++20 -O1 -g -fno-omit-frame-pointer
+            -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined
+            -I${CMAKE_SOURCE_DIR}/common/include -I${CMAKE_SOURCE_DIR}/services/monitor/core/include
+            ${mcap_fuzz_inputs} -lz -lzstd -o ${mcap_fuzz_bin}
+    DEPENDS ${mcap_fuzz_inputs} ${CMAKE_SOURCE_DIR}/common/include/lunar/common/mcap_reader.hpp
+            ${CMAKE_SOURCE_DIR}/common/src/mcap_records.hpp
+            ${CMAKE_SOURCE_DIR}/services/monitor/core/include/lunar/monitor/omgidl.hpp
+    COMMENT "clang++-14 -fsanitize=fuzzer,address,undefined: mcap_read_fuzz"
+    VERBATIM)
+  add_custom_target(mcap_read_fuzz ALL DEPENDS ${mcap_fuzz_bin})
+  add_test(NAME fuzz.mcap_read
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_fuzz.sh ${mcap_fuzz_bin} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/mcap_read
+            ${CMAKE_CURRENT_BINARY_DIR}/mcap_read_work 20)
+else()
+  add_test(NAME fuzz.mcap_read COMMAND sh -c "echo 'fuzz.mcap_read: FAIL: clang++-14 not found (deploy/setup.sh installs clang-14 libclang-rt-14-dev)'; exit 1")
+endif()
+set_tests_properties(fuzz.mcap_read PROPERTIES LABELS unit TIMEOUT 120
+                     ENVIRONMENT "ASAN_OPTIONS=detect_leaks=1:abort_on_error=0;UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1")
