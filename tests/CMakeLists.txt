@@ -137,6 +137,12 @@ add_test(NAME integration.live
           ${CMAKE_CURRENT_BINARY_DIR}/integration-live)
 set_tests_properties(integration.live PROPERTIES LABELS integration RESOURCE_LOCK dds_shm TIMEOUT 600
                      ENVIRONMENT "${LUNAR_TEST_ENV}")
+# A real-time run whose monitor stalls 1.5 s: the recording loses nothing (reliable writers).
+add_test(NAME integration.realtime_recording
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/realtime_recording_test.sh $<TARGET_FILE_DIR:lunar-bench>
+          ${CMAKE_CURRENT_BINARY_DIR}/integration-realtime-recording)
+set_tests_properties(integration.realtime_recording PROPERTIES LABELS integration RESOURCE_LOCK dds_shm TIMEOUT 300
+                     ENVIRONMENT "${LUNAR_TEST_ENV}")
 # lunar-monitor info / export / replay on a recording, against @mcap/core and Foxglove's client.
 add_test(NAME integration.mcap_tools
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/mcap_tools_test.sh $<TARGET_FILE_DIR:lunar-bench>

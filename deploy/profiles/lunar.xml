@@ -114,13 +114,31 @@
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
     </data_reader>
 
-    <!-- Real time: the newest sample matters, a late one is worthless. -->
+    <!-- Real time: the control loop's readers (lunar_realtime_reader) are best effort, the newest
+         sample matters and a late one is worthless; the writers are reliable with a history of
+         KEEP_LAST 1000 (5 s of the fastest topic, 200 Hz) so that the recorder's reliable readers
+         (lunar_record_reader) get every sample even when the monitor falls behind for a while
+         (integration.realtime_recording stops it for 1.5 s). KEEP_LAST: a write never blocks; a
+         best-effort reader is never waited for. A lost sample is repaired after the next
+         heartbeat (100 ms). -->
     <data_writer profile_name="lunar_realtime_writer">
       <qos>
-        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <reliability><kind>RELIABLE</kind><max_blocking_time><sec>0</sec><nanosec>10000000</nanosec></max_blocking_time></reliability>
         <durability><kind>VOLATILE</kind></durability>
       </qos>
-      <topic><historyQos><kind>KEEP_LAST</kind><depth>4</depth></historyQos></topic>
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>1000</depth></historyQos>
+        <resourceLimitsQos>
+          <max_samples>4000</max_samples>
+          <max_instances>4</max_instances>
+          <max_samples_per_instance>1000</max_samples_per_instance>
+          <allocated_samples>64</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+      <times>
+        <heartbeatPeriod><sec>0</sec><nanosec>100000000</nanosec></heartbeatPeriod>
+      </times>
     </data_writer>
     <data_reader profile_name="lunar_realtime_reader">
       <qos>

@@ -47,6 +47,7 @@ for c in info["channels"]:
 hb = next(c for c in info["channels"] if c["topic"] == "lunar/Heartbeat")
 assert hb["writers"] >= 4, hb  # plant, imu, guidance, monitor, bench: one sequence each
 assert info["metadata"]["lunar_run"]["scenario"] == "short", info["metadata"]
+assert info["metadata"]["lunar_streams"]["gaps_total"] == "0", info["metadata"]["lunar_streams"]
 assert any(a["name"] == "short.yaml" for a in info["attachments"]), info["attachments"]
 assert "state        complete: summary, indexes and CRCs checked" in text, text
 assert "lunar/TruthState" in text and "0 (0) over 1 writer" in text, text

@@ -2,9 +2,9 @@
 
 #include <fastrtps/config.h>
 #include <fcntl.h>
-#include <unistd.h>
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
+#include <unistd.h>
 
 #include <atomic>
 #include <cerrno>
@@ -62,7 +62,8 @@ struct TypedChannel : Channel {
     const auto sid = mcap.add_schema(dds::TopicTraits<T>::kTypeName, "omgidl", schema);
     channel_id = mcap.add_channel(sid, dds::TopicTraits<T>::kName, "cdr");
     live_id = static_cast<std::uint32_t>(tap.channels.size() + 1);
-    tap.channels.push_back({live_id, dds::TopicTraits<T>::kName, "cdr", dds::TopicTraits<T>::kTypeName, schema, "omgidl"});
+    tap.channels.push_back(
+        {live_id, dds::TopicTraits<T>::kName, "cdr", dds::TopicTraits<T>::kTypeName, schema, "omgidl"});
   }
   std::size_t drain(McapWriter& mcap, StreamTracker& tracker) override {
     batch.clear();
@@ -230,7 +231,9 @@ int run_monitor_node(const dds::ServiceOptions& opts) {
   dds::ShutdownSignal shutdown(&waker);
   dds::Participant participant(
       {dds::resolve_domain_id(opts.domain_id), opts.profiles_file, "lunar_participant", "monitor"});
-  const std::string rprof = opts.realtime ? "lunar_realtime_reader" : "lunar_record_reader";
+  // Reliable in both modes: in real time the writers are reliable (KEEP_LAST) for the recorder's
+  // sake while the control loop reads best effort (deploy/profiles/lunar.xml).
+  const std::string rprof = "lunar_record_reader";
   // The readers wake no one: the monitor drains them every 50 ms, off the lockstep's critical
   // path (a wake-up per sample cost the bench one context switch per sample).
   std::vector<std::unique_ptr<Channel>> data;  // the streams of the run digest
@@ -242,16 +245,16 @@ int run_monitor_node(const dds::ServiceOptions& opts) {
     trajectory.add(s.header().sim_time_ns(), vec_from_array(s.r_I_m()), vec_from_array(s.v_I_mps()));
   };
   data.push_back(std::move(truth));
-  data.push_back(
-      std::make_unique<TypedChannel<msg::ImuSample>>(participant, rprof, nullptr, mcap, msg::idl::k_sensors, true, tap));
+  data.push_back(std::make_unique<TypedChannel<msg::ImuSample>>(participant, rprof, nullptr, mcap, msg::idl::k_sensors,
+                                                                true, tap));
   data.push_back(std::make_unique<TypedChannel<msg::AltimeterSample>>(participant, rprof, nullptr, mcap,
                                                                       msg::idl::k_sensors, true, tap));
   data.push_back(std::make_unique<TypedChannel<msg::VelocimeterSample>>(participant, rprof, nullptr, mcap,
                                                                         msg::idl::k_sensors, true, tap));
   data.push_back(std::make_unique<TypedChannel<msg::ThrustCommand>>(participant, rprof, nullptr, mcap,
                                                                     msg::idl::k_guidance, true, tap));
-  data.push_back(
-      std::make_unique<TypedChannel<msg::NavState>>(participant, rprof, nullptr, mcap, msg::idl::k_guidance, true, tap));
+  data.push_back(std::make_unique<TypedChannel<msg::NavState>>(participant, rprof, nullptr, mcap, msg::idl::k_guidance,
+                                                               true, tap));
   auto status = std::make_unique<TypedChannel<msg::GuidanceStatus>>(participant, rprof, nullptr, mcap,
                                                                     msg::idl::k_guidance, true, tap);
   TypedChannel<msg::GuidanceStatus>& status_channel = *status;
@@ -259,8 +262,10 @@ int run_monitor_node(const dds::ServiceOptions& opts) {
   data.push_back(std::make_unique<TypedChannel<msg::TouchdownReport>>(participant, "lunar_control_reader", nullptr,
                                                                       mcap, msg::idl::k_bench, true, tap));
   // Control and heartbeats are recorded but carry run ids and wall time: not in the digest.
-  TypedChannel<msg::BenchControl> control(participant, "lunar_control_reader", nullptr, mcap, msg::idl::k_bench, false, tap);
-  TypedChannel<msg::HandoverState> handover(participant, "lunar_control_reader", nullptr, mcap, msg::idl::k_handover, false, tap);
+  TypedChannel<msg::BenchControl> control(participant, "lunar_control_reader", nullptr, mcap, msg::idl::k_bench, false,
+                                          tap);
+  TypedChannel<msg::HandoverState> handover(participant, "lunar_control_reader", nullptr, mcap, msg::idl::k_handover,
+                                            false, tap);
   TypedChannel<msg::Heartbeat> heartbeats(participant, "lunar_heartbeat_reader", nullptr, mcap, msg::idl::k_bench,
                                           false, tap);
   // The CAN bridge's statistics (only when a board flies on CAN): recorded, not in the digest
@@ -340,9 +345,9 @@ int run_monitor_node(const dds::ServiceOptions& opts) {
       spdlog::info("operator command {} from the live stream {} at t = {:.3f} s", live::command_name(r.command),
                    ok ? "sent" : "NOT sent (DDS refused it)", static_cast<double>(tap.sim_time_ns) * 1e-9);
       if (!ok) {
-        live_server->broadcast_status(live::StatusLevel::kError,
-                                      std::string("operator command ") + live::command_name(r.command) +
-                                          " could not be sent on DDS");
+        live_server->broadcast_status(
+            live::StatusLevel::kError,
+            std::string("operator command ") + live::command_name(r.command) + " could not be sent on DDS");
       }
     }
   };
@@ -350,12 +355,12 @@ int run_monitor_node(const dds::ServiceOptions& opts) {
   std::uint32_t rejected_commands = 0;
   status_channel.observe = [&](const msg::GuidanceStatus& st) {
     if (st.rejected_commands() > rejected_commands && live_server) {
-      live_server->broadcast_status(
-          live::StatusLevel::kError,
-          "guidance refused an operator command at t = " +
-              std::to_string(static_cast<double>(st.header().sim_time_ns()) * 1e-9) + " s (phase " +
-              std::to_string(static_cast<int>(st.phase())) + ", " + std::to_string(st.rejected_commands()) +
-              " refused in all): not possible in this phase, or the site is out of reach");
+      live_server->broadcast_status(live::StatusLevel::kError,
+                                    "guidance refused an operator command at t = " +
+                                        std::to_string(static_cast<double>(st.header().sim_time_ns()) * 1e-9) +
+                                        " s (phase " + std::to_string(static_cast<int>(st.phase())) + ", " +
+                                        std::to_string(st.rejected_commands()) +
+                                        " refused in all): not possible in this phase, or the site is out of reach");
     }
     rejected_commands = std::max(rejected_commands, st.rejected_commands());
   };
@@ -458,6 +463,16 @@ int run_monitor_node(const dds::ServiceOptions& opts) {
     waker.wait_for([] { return false; }, 20ms);
   }
   drain_all();
+  // What the recorder saw of every writer's sequence (header.seq): a Metadata record, indexed in
+  // the summary, so the file says itself whether a sample is missing ("lunar-monitor info").
+  {
+    std::map<std::string, std::string> streams = {{"gaps_total", std::to_string(tracker.total_gaps())},
+                                                  {"samples_total", std::to_string(tracker.total_samples())}};
+    for (const auto& [key, s] : tracker.streams()) {
+      streams[key] = fmt::format("samples={} gaps={} out_of_order={}", s.samples, s.gaps, s.out_of_order);
+    }
+    mcap.add_metadata("lunar_streams", streams);
+  }
   mcap.close();
   check_recording();
   live::LiveStats live_stats;
