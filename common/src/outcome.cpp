@@ -26,8 +26,7 @@ Verdict judge(const Touchdown& td, const CrashConfig& crash) {
     return Verdict::kNoTouchdown;
   }
   const bool survived = std::fabs(td.vertical_speed_mps) <= crash.vertical_speed_mps &&
-                        td.horizontal_speed_mps <= crash.horizontal_speed_mps &&
-                        td.tilt_deg <= crash.tilt_deg;
+                        td.horizontal_speed_mps <= crash.horizontal_speed_mps && td.tilt_deg <= crash.tilt_deg;
   return survived ? Verdict::kLanded : Verdict::kCrashed;
 }
 

@@ -1,7 +1,7 @@
 // lunar-can-bridge: swaps a guidance board on CAN in for lunar-guidance (DDS <-> CAN).
-#include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
+#include <CLI/CLI.hpp>
 #include <iostream>
 
 #include "lunar/common/errors.hpp"
@@ -18,7 +18,8 @@ int main(int argc, char** argv) {
       ->required()
       ->check(CLI::ExistingFile);
   app.add_flag("--fd", o.fd, "the CAN FD variant of the message set (hil/dbc/lunar_hil_fd.dbc; needs an FD interface)");
-  app.add_option("--domain", o.service.domain_id, "DDS domain id (default $LUNAR_DOMAIN or 0)")->check(CLI::Range(0, 232));
+  app.add_option("--domain", o.service.domain_id, "DDS domain id (default $LUNAR_DOMAIN or 0)")
+      ->check(CLI::Range(0, 232));
   app.add_option("--profiles", o.service.profiles_file, "Fast DDS XML profiles (default $LUNAR_DDS_PROFILES)");
   app.add_option("--out", o.service.out_dir, "output directory of the run (the candump log goes there)");
   app.add_flag("--realtime", o.service.realtime, "real time: no waiting for the board's cycle outputs");

@@ -1,15 +1,15 @@
 // lunar-bench: launcher, supervisor and scenario runner of the lunar descent HIL bench.
-#include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
+#include <CLI/CLI.hpp>
 #include <filesystem>
 #include <iostream>
 
+#include "lunar/bench/run.hpp"
 #include "lunar/common/errors.hpp"
 #include "lunar/common/logging.hpp"
 #include "lunar/dds/participant.hpp"
-#include "lunar/bench/run.hpp"
 #include "node/bench_node.hpp"
 
 namespace {
@@ -30,14 +30,17 @@ int main(int argc, char** argv) {
   auto* run = app.add_subcommand("run", "run one scenario on the multi-process bench");
   run->add_option("scenario", opts.scenario_file, "scenario YAML file")->required()->check(CLI::ExistingFile);
   bool lockstep_flag = false;
-  auto* lockstep = run->add_flag("--lockstep", lockstep_flag, "lockstep: the plant waits for every due participant (default)");
+  auto* lockstep =
+      run->add_flag("--lockstep", lockstep_flag, "lockstep: the plant waits for every due participant (default)");
   auto* realtime = run->add_flag("--realtime", opts.realtime, "real time: the plant paces to the wall clock");
   lockstep->excludes(realtime);
-  run->add_flag("--inprocess", opts.inprocess, "run the cores in this process without DDS (baseline)")->excludes(realtime);
+  run->add_flag("--inprocess", opts.inprocess, "run the cores in this process without DDS (baseline)")
+      ->excludes(realtime);
   run->add_option("--domain", opts.domain_id, "DDS domain id (default $LUNAR_DOMAIN or 0)")->check(CLI::Range(0, 232));
   run->add_option("--json", opts.json_file, "write the JSON run summary to this file");
   run->add_option("--out", opts.out_dir, "directory for everything the run produces (default out/<scenario name>)");
-  run->add_option("--profiles", opts.profiles_file, "Fast DDS XML profiles (default $LUNAR_DDS_PROFILES or deploy/profiles/lunar.xml)");
+  run->add_option("--profiles", opts.profiles_file,
+                  "Fast DDS XML profiles (default $LUNAR_DDS_PROFILES or deploy/profiles/lunar.xml)");
   run->add_option("--bin-dir", opts.bin_dir, "directory of the service executables (default: next to lunar-bench)");
   run->add_option("--discovery-timeout-s", opts.discovery_timeout_s, "seconds to wait for every service to be ready")
       ->check(CLI::Range(1.0, 600.0));
@@ -48,8 +51,10 @@ int main(int argc, char** argv) {
   run->add_option("--guidance", opts.guidance,
                   "flight computer: dds (lunar-guidance, the default) or can:IFACE (a guidance board on CAN "
                   "interface IFACE behind lunar-can-bridge)");
-  auto* emu = run->add_flag("--board-emu", opts.board_emu, "with --guidance can:IFACE: start lunar-board-emu as the board");
-  run->add_option("--board-can", opts.board_can, "the board emulator's CAN interface (default: the bridge's)")->needs(emu);
+  auto* emu =
+      run->add_flag("--board-emu", opts.board_emu, "with --guidance can:IFACE: start lunar-board-emu as the board");
+  run->add_option("--board-can", opts.board_can, "the board emulator's CAN interface (default: the bridge's)")
+      ->needs(emu);
   run->add_flag("--can-fd", opts.can_fd,
                 "with --guidance can:IFACE: the CAN FD variant of the message set (bridge and board emulator)");
   run->add_option("--lockstep-timeout-s", opts.lockstep_timeout_s,
@@ -59,7 +64,9 @@ int main(int argc, char** argv) {
                                     "the monitor's live stream (Foxglove WebSocket) port on 127.0.0.1; 0: a free one "
                                     "(default 8765, a free one when taken)")
                         ->check(CLI::Range(0, 65535));
-  run->add_flag_callback("--no-live", [&opts] { opts.live_port = -1; }, "no live stream")->excludes(live_port);
+  run->add_flag_callback(
+         "--no-live", [&opts] { opts.live_port = -1; }, "no live stream")
+      ->excludes(live_port);
   run->add_option("--bridge-arg", opts.bridge_args, "an extra argument of lunar-can-bridge (repeatable)")
       ->allow_extra_args(false);
   try {

@@ -2,4 +2,6 @@
 #include "lunar/dds/heartbeat.hpp"
 #include "node/guidance_node.hpp"
 
-int main(int argc, char** argv) { return lunar::dds::run_service("guidance", argc, argv, &lunar::guidance::run_guidance_node); }
+int main(int argc, char** argv) {
+  return lunar::dds::run_service("guidance", argc, argv, &lunar::guidance::run_guidance_node);
+}

@@ -2,4 +2,6 @@
 #include "lunar/dds/heartbeat.hpp"
 #include "node/plant_node.hpp"
 
-int main(int argc, char** argv) { return lunar::dds::run_service("plant", argc, argv, &lunar::plant::run_plant_node); }
+int main(int argc, char** argv) {
+  return lunar::dds::run_service("plant", argc, argv, &lunar::plant::run_plant_node);
+}

@@ -1,18 +1,17 @@
 // lunar-traj: offline reference trajectories of the seed paper (solve, compare).
 #include <CLI/CLI.hpp>
-#include <nlohmann/json.hpp>
-
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <nlohmann/json.hpp>
 #include <numbers>
 #include <string>
 #include <vector>
 
+#include "figures.hpp"
 #include "lunar/common/errors.hpp"
 #include "lunar/descent/descent.hpp"
 #include "lunar/descent/targeting.hpp"
-#include "figures.hpp"
 
 namespace {
 
@@ -67,7 +66,8 @@ void add_common(CLI::App* app, Options& o, bool with_method) {
 
 Params to_params(const Options& o) {
   if (!(o.g > 0.0) || !std::isfinite(o.g)) bad("--g", num(o.g), "must be > 0");
-  if (!(o.N > o.g) || !std::isfinite(o.N)) bad("--N", num(o.N), "must be > --g (" + num(o.g) + "): otherwise the turn never ends");
+  if (!(o.N > o.g) || !std::isfinite(o.N))
+    bad("--N", num(o.N), "must be > --g (" + num(o.g) + "): otherwise the turn never ends");
   if (!(o.u0 > 0.0) || !std::isfinite(o.u0)) bad("--u0", num(o.u0), "must be > 0");
   if (!(o.alpha0_deg > 0.0 && o.alpha0_deg < 180.0)) bad("--alpha0-deg", num(o.alpha0_deg), "must be in (0, 180)");
   if (!(o.y0_m >= 0.0) || !std::isfinite(o.y0_m)) bad("--y0-m", num(o.y0_m), "must be >= 0");
@@ -142,7 +142,12 @@ void print_rows(const std::vector<Point>& rows, const std::string& format) {
   if (format == "json") {
     nlohmann::json j = nlohmann::json::array();
     for (const auto& r : rows) {
-      j.push_back({{"alpha_deg", r.alpha_rad / kDeg}, {"t_s", r.t_s}, {"u_mps", r.u_mps}, {"y_m", r.y_m}, {"x_m", r.x_m}, {"c_m", r.c_m}});
+      j.push_back({{"alpha_deg", r.alpha_rad / kDeg},
+                   {"t_s", r.t_s},
+                   {"u_mps", r.u_mps},
+                   {"y_m", r.y_m},
+                   {"x_m", r.x_m},
+                   {"c_m", r.c_m}});
     }
     std::cout << j.dump(1) << "\n";
     return;
@@ -176,12 +181,14 @@ void compare(const Params& p, const Options& o) {
   }
   const Point& ref = all[0].back();
   std::printf("\n# end state (alpha -> 0) and difference to numerical (tau = %g for advanced)\n", o.tau);
-  std::printf("method,final_time_s,final_speed_mps,altitude_loss_m,downrange_m,crossrange_m,d_time_s,d_altitude_loss_m,d_downrange_m,d_crossrange_m\n");
+  std::printf(
+      "method,final_time_s,final_speed_mps,altitude_loss_m,downrange_m,crossrange_m,d_time_s,d_altitude_loss_m,d_"
+      "downrange_m,d_crossrange_m\n");
   for (std::size_t m = 0; m < all.size(); ++m) {
     const Point& e = all[m].back();
-    std::printf("%s,%.6f,%.6f,%.3f,%.3f,%.3f,%.6f,%.3f,%.3f,%.3f\n", lunar::descent::method_name(methods[m]), e.t_s, e.u_mps,
-                p.y0_m - e.y_m, e.x_m, e.c_m, e.t_s - ref.t_s, (p.y0_m - e.y_m) - (p.y0_m - ref.y_m), e.x_m - ref.x_m,
-                e.c_m - ref.c_m);
+    std::printf("%s,%.6f,%.6f,%.3f,%.3f,%.3f,%.6f,%.3f,%.3f,%.3f\n", lunar::descent::method_name(methods[m]), e.t_s,
+                e.u_mps, p.y0_m - e.y_m, e.x_m, e.c_m, e.t_s - ref.t_s, (p.y0_m - e.y_m) - (p.y0_m - ref.y_m),
+                e.x_m - ref.x_m, e.c_m - ref.c_m);
   }
 }
 
@@ -228,18 +235,25 @@ int run_target(const TargetOptions& t) {
   cfg.gate_speed_mps = t.gate_speed_mps;
   const auto r = lunar::descent::target(in, cfg);
   if (t.format == "json") {
-    std::cout << nlohmann::json{{"verdict", lunar::descent::verdict_name(r.verdict)}, {"reason", r.reason},
-                                {"N_mps2", r.N_mps2}, {"psi_deg", r.psi_rad / kDeg}, {"burn_range_m", r.burn_range_m},
-                                {"wait_range_m", r.wait_range_m}, {"gate_altitude_m", r.gate_altitude_m},
-                                {"gate_alpha_deg", r.gate_alpha_rad / kDeg}, {"time_to_gate_s", r.time_to_gate_s},
-                                {"tau_effective", r.tau_effective}, {"numerical_evaluations", r.numerical_evaluations}}
+    std::cout << nlohmann::json{{"verdict", lunar::descent::verdict_name(r.verdict)},
+                                {"reason", r.reason},
+                                {"N_mps2", r.N_mps2},
+                                {"psi_deg", r.psi_rad / kDeg},
+                                {"burn_range_m", r.burn_range_m},
+                                {"wait_range_m", r.wait_range_m},
+                                {"gate_altitude_m", r.gate_altitude_m},
+                                {"gate_alpha_deg", r.gate_alpha_rad / kDeg},
+                                {"time_to_gate_s", r.time_to_gate_s},
+                                {"tau_effective", r.tau_effective},
+                                {"numerical_evaluations", r.numerical_evaluations}}
                      .dump(2)
               << "\n";
   } else {
     std::printf("verdict: %s (%s)\n", lunar::descent::verdict_name(r.verdict), r.reason);
     if (r.verdict != lunar::descent::TargetingVerdict::kUnreachable) {
-      std::printf("N = %.6f m/s^2, psi = %.4f deg, burn downrange %.1f m in %.1f s, gate altitude %.1f m at alpha %.2f deg\n",
-                  r.N_mps2, r.psi_rad / kDeg, r.burn_range_m, r.time_to_gate_s, r.gate_altitude_m, r.gate_alpha_rad / kDeg);
+      std::printf(
+          "N = %.6f m/s^2, psi = %.4f deg, burn downrange %.1f m in %.1f s, gate altitude %.1f m at alpha %.2f deg\n",
+          r.N_mps2, r.psi_rad / kDeg, r.burn_range_m, r.time_to_gate_s, r.gate_altitude_m, r.gate_alpha_rad / kDeg);
       if (r.verdict == lunar::descent::TargetingVerdict::kWait) {
         std::printf("coast %.1f m before ignition\n", r.wait_range_m);
       }
@@ -258,7 +272,8 @@ int main(int argc, char** argv) {
   Options o;
   auto* solve_cmd = app.add_subcommand("solve", "one solution, one row per alpha");
   add_common(solve_cmd, o, true);
-  auto* compare_cmd = app.add_subcommand("compare", "the four solutions side by side, and their differences to numerical");
+  auto* compare_cmd =
+      app.add_subcommand("compare", "the four solutions side by side, and their differences to numerical");
   add_common(compare_cmd, o, false);
   std::string fig_dir;
   auto* figures_cmd = app.add_subcommand("figures", "the paper's Figs. 4-10 as PNG and SVG (gnuplot)");

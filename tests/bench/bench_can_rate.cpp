@@ -7,6 +7,9 @@
 // never arrived; the kernel's drop counter says whether the socket's queue overflowed.
 // The bus has no CAN on this host's kernel: run it in the VM (deploy/vm/run-vm-test.sh --cmd
 // 'build/bin/bench_can_rate --can vcan0'). Prints JSON.
+#include <time.h>
+
+#include <CLI/CLI.hpp>
 #include <atomic>
 #include <chrono>
 #include <cstdio>
@@ -14,9 +17,6 @@
 #include <nlohmann/json.hpp>
 #include <string>
 #include <thread>
-#include <time.h>
-
-#include <CLI/CLI.hpp>
 
 #include "lunar/hil/socketcan_bus.hpp"
 

@@ -7,13 +7,6 @@
 //
 // usage: bench_dds_pingpong [--profiles FILE] [--domain N] [--count N] [--warmup N]
 //        (forks the pong process itself; --role pong is that child)
-#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
-#include <fastdds/dds/publisher/DataWriter.hpp>
-#include <fastdds/dds/publisher/Publisher.hpp>
-#include <fastdds/dds/subscriber/DataReader.hpp>
-#include <fastdds/dds/subscriber/SampleInfo.hpp>
-#include <fastdds/dds/subscriber/Subscriber.hpp>
-#include <fastdds/dds/topic/Topic.hpp>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -21,6 +14,13 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <string>

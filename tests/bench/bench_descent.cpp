@@ -4,14 +4,13 @@
 //  - the ratios numerical / closed form (target: end state >= 300x).
 // numerical runs at rtol 1e-10 and stops at 1e-3 m/s, as the issue specifies.
 // usage: bench_descent [repetitions=15]
-#include <nlohmann/json.hpp>
-
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <functional>
 #include <iostream>
+#include <nlohmann/json.hpp>
 #include <vector>
 
 #include "lunar/descent/descent.hpp"
@@ -63,16 +62,43 @@ int main(int argc, char** argv) {
   j["repetitions"] = reps;
   j["unit"] = "seconds per call, median";
   auto& end = j["end_state_s"];
-  end["numerical"] = median_time([&] { Point e; numerical(p, {}, {}, &e, 1e-10, 1e-3); g_sink = e.t_s; }, reps);
+  end["numerical"] = median_time(
+      [&] {
+        Point e;
+        numerical(p, {}, {}, &e, 1e-10, 1e-3);
+        g_sink = e.t_s;
+      },
+      reps);
   end["lambert"] = median_time([&] { g_sink = lambert.at(0.0).t_s; }, reps);
   end["conventional"] = median_time([&] { g_sink = conventional.at(0.0).t_s; }, reps);
   end["advanced_tau2"] = median_time([&] { g_sink = advanced.at(0.0).t_s; }, reps);
   end["advanced_tau2_with_setup"] = median_time([&] { g_sink = TauSolution(p, 2.0).at(0.0).t_s; }, reps);
   auto& traj = j["trajectory_90_s"];
-  traj["numerical"] = median_time([&] { Point e; numerical(p, alphas, out, &e, 1e-10, 1e-3); g_sink = e.t_s; }, reps);
-  traj["lambert"] = median_time([&] { lambert.trajectory(alphas, out); g_sink = out[45].t_s; }, reps);
-  traj["conventional"] = median_time([&] { for (std::size_t i = 0; i < alphas.size(); ++i) out[i] = conventional.at(alphas[i]); g_sink = out[45].t_s; }, reps);
-  traj["advanced_tau2"] = median_time([&] { for (std::size_t i = 0; i < alphas.size(); ++i) out[i] = advanced.at(alphas[i]); g_sink = out[45].t_s; }, reps);
+  traj["numerical"] = median_time(
+      [&] {
+        Point e;
+        numerical(p, alphas, out, &e, 1e-10, 1e-3);
+        g_sink = e.t_s;
+      },
+      reps);
+  traj["lambert"] = median_time(
+      [&] {
+        lambert.trajectory(alphas, out);
+        g_sink = out[45].t_s;
+      },
+      reps);
+  traj["conventional"] = median_time(
+      [&] {
+        for (std::size_t i = 0; i < alphas.size(); ++i) out[i] = conventional.at(alphas[i]);
+        g_sink = out[45].t_s;
+      },
+      reps);
+  traj["advanced_tau2"] = median_time(
+      [&] {
+        for (std::size_t i = 0; i < alphas.size(); ++i) out[i] = advanced.at(alphas[i]);
+        g_sink = out[45].t_s;
+      },
+      reps);
   const double num_end = end["numerical"];
   const double num_traj = traj["numerical"];
   j["ratio_numerical_over_advanced_end_state"] = num_end / end["advanced_tau2"].get<double>();
@@ -88,7 +114,12 @@ int main(int argc, char** argv) {
   tcfg.n_thrust = 50;
   tcfg.n_pitch = 20;
   TargetingResult tr;
-  j["targeting_decision_s"] = median_time([&] { tr = target(tin, tcfg); g_sink = tr.N_mps2; }, reps);
+  j["targeting_decision_s"] = median_time(
+      [&] {
+        tr = target(tin, tcfg);
+        g_sink = tr.N_mps2;
+      },
+      reps);
   j["targeting_matrix"] = "50 N x 20 final pitch";
   j["targeting_numerical_evaluations"] = tr.numerical_evaluations;
   j["targeting_verdict"] = verdict_name(tr.verdict);

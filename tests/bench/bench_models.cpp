@@ -2,12 +2,11 @@
 // one plant bus step (5 substeps of RK4 with thrust and attitude), and one IMU sample with the
 // STIM300 error model (plus the ideal sample, the baseline).
 // usage: bench_models [repetitions=9]
-#include <nlohmann/json.hpp>
-
 #include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <iostream>
+#include <nlohmann/json.hpp>
 #include <vector>
 
 #include "lunar/imu/error_model.hpp"
@@ -77,7 +76,8 @@ int main(int argc, char** argv) {
   j["repetitions"] = reps;
   j["plant_bus_step_ns"] = plant_ns;
   j["plant_substeps_per_bus_step"] = sc.rates.bus_step_ns / sc.rates.plant_substep_ns;
-  j["plant_substep_ns"] = plant_ns * static_cast<double>(sc.rates.plant_substep_ns) / static_cast<double>(sc.rates.bus_step_ns);
+  j["plant_substep_ns"] =
+      plant_ns * static_cast<double>(sc.rates.plant_substep_ns) / static_cast<double>(sc.rates.bus_step_ns);
   j["imu_sample_stim300_ns"] = stim_ns;
   j["imu_sample_ideal_ns"] = ideal_ns;
   std::cout << j.dump(2) << "\n";

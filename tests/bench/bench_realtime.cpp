@@ -28,7 +28,9 @@ int main(int argc, char** argv) {
   std::string profiles_file;
   std::vector<int> bus_ms{5, 1};
   CLI::App app{"the plant's real-time step timing on the multi-process bench, at 200 Hz and 1 kHz"};
-  app.add_option("bin_dir", bin, "directory of lunar-bench and the services")->required()->check(CLI::ExistingDirectory);
+  app.add_option("bin_dir", bin, "directory of lunar-bench and the services")
+      ->required()
+      ->check(CLI::ExistingDirectory);
   app.add_option("scenario", scenario, "scenario YAML")->required()->check(CLI::ExistingFile);
   app.add_option("--domain", domain_id, "DDS domain id")->check(CLI::Range(0, 232));
   app.add_option("--profiles", profiles_file, "Fast DDS XML profiles")->check(CLI::ExistingFile);

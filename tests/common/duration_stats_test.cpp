@@ -26,8 +26,8 @@ TEST(DurationStatsTest, BeyondItsCapacityItCountsAndKeepsTheMaximum) {
     d.add(ns);
   }
   EXPECT_EQ(d.size(), 5u);
-  EXPECT_DOUBLE_EQ(d.max_us(), 9.0);              // the 4th sample, not kept, still the maximum
-  EXPECT_DOUBLE_EQ(d.percentile_us(100), 5.0);    // percentiles over the 3 kept
+  EXPECT_DOUBLE_EQ(d.max_us(), 9.0);            // the 4th sample, not kept, still the maximum
+  EXPECT_DOUBLE_EQ(d.percentile_us(100), 5.0);  // percentiles over the 3 kept
   d.clear();
   EXPECT_EQ(d.size(), 0u);
   EXPECT_EQ(d.max_us(), 0.0);

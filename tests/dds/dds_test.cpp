@@ -15,7 +15,9 @@ using namespace std::chrono_literals;
 // Each test process uses its own domain so tests running side by side never meet: 180-205, above
 // the integration tests' benches (pick_domain: 20-169, the hil runs: 11; a bench's BenchControl
 // once reached this test's late joiner when the ranges overlapped) and below lockstep_test's.
-int test_domain() { return 180 + static_cast<int>(::getpid() % 26); }
+int test_domain() {
+  return 180 + static_cast<int>(::getpid() % 26);
+}
 
 ParticipantOptions options(const std::string& name) {
   return {test_domain(), std::string(LUNAR_SOURCE_DIR) + "/deploy/profiles/lunar.xml", "lunar_participant", name};

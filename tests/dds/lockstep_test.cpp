@@ -19,9 +19,13 @@ using namespace std::chrono_literals;
 
 // 206-231: apart from the integration tests' benches (20-169) and dds_test (180-205). Two test
 // processes may still share a domain: the run id and the topic names carry the process id.
-int test_domain() { return 206 + static_cast<int>(::getpid() % 26); }
+int test_domain() {
+  return 206 + static_cast<int>(::getpid() % 26);
+}
 const std::uint64_t kRun = 1'000'000 + static_cast<std::uint64_t>(::getpid());
-std::string topic(const char* name) { return std::string("test/") + name + "/" + std::to_string(::getpid()); }
+std::string topic(const char* name) {
+  return std::string("test/") + name + "/" + std::to_string(::getpid());
+}
 
 ParticipantOptions options(const std::string& name) {
   return {test_domain(), std::string(LUNAR_SOURCE_DIR) + "/deploy/profiles/lunar.xml", "lunar_participant", name};
@@ -49,7 +53,9 @@ struct Harness {
   HeartbeatPublisher heartbeat{service, "service", &waker};
   Lockstep lockstep{waker, shutdown, control, heartbeat, Lockstep::Role::kFollower, LockstepTuning{0ns, 300ms}};
 
-  Harness() { EXPECT_TRUE(bench_waker.wait_for([&] { return control_w.matched() >= 1; }, 10s)); }
+  Harness() {
+    EXPECT_TRUE(bench_waker.wait_for([&] { return control_w.matched() >= 1; }, 10s));
+  }
   void send(const msg::BenchControl& c) {
     msg::BenchControl copy = c;
     ASSERT_TRUE(control_w.write(copy));
@@ -136,8 +142,7 @@ TEST(LockstepTest, AwaitStartReportsReadinessThenReturnsOnStart) {
     h.send(control(msg::CMD_START, kRun));
   });
   int calls = 0;
-  EXPECT_TRUE(
-      h.lockstep.await_start([&] { return ++calls < 3 ? std::string(" the plant") : std::string(); }, 30s));
+  EXPECT_TRUE(h.lockstep.await_start([&] { return ++calls < 3 ? std::string(" the plant") : std::string(); }, 30s));
   bench.join();
   EXPECT_GE(calls, 3);
   EXPECT_TRUE(h.control.started());
@@ -175,7 +180,12 @@ TEST(LockstepTest, ReaderWakesOnlyFromTheAwaitedInstant) {
     write(10'000'000);
     write(15'000'000);
   });
-  EXPECT_FALSE(waker.wait_for([&] { ++evaluations; return false; }, 400ms));
+  EXPECT_FALSE(waker.wait_for(
+      [&] {
+        ++evaluations;
+        return false;
+      },
+      400ms));
   writer.join();
   EXPECT_EQ(evaluations, 2);  // before waiting and at the timeout: no wake-up in between
   EXPECT_EQ(r.queued(), 3u);
@@ -189,7 +199,12 @@ TEST(LockstepTest, ReaderWakesOnlyFromTheAwaitedInstant) {
     std::this_thread::sleep_for(50ms);
     write(25'000'000);
   });
-  EXPECT_TRUE(waker.wait_for([&] { ++evaluations; return r.queued() == 5; }, 10s));
+  EXPECT_TRUE(waker.wait_for(
+      [&] {
+        ++evaluations;
+        return r.queued() == 5;
+      },
+      10s));
   writer2.join();
   EXPECT_GE(evaluations, 2);
 }

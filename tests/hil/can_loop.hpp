@@ -66,8 +66,8 @@ class CanLoop final : public bench::FlightComputer {
     }
     if (in.velocimeter) {
       const Vec3& v = in.velocimeter->v_rel_B_mps;
-      bridge_.on_velocimeter(bridge::VelocimeterIn{in.velocimeter->t_ns, {v.x(), v.y(), v.z()}, in.velocimeter->valid, 0xF},
-                             now_ns_);
+      bridge_.on_velocimeter(
+          bridge::VelocimeterIn{in.velocimeter->t_ns, {v.x(), v.y(), v.z()}, in.velocimeter->valid, 0xF}, now_ns_);
     }
     bridge::BoardCycle c;
     for (int round = 0; round < 2000; ++round) {

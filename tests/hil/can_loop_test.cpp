@@ -2,13 +2,14 @@
 // every frame encoded, protected and decoded, flying whole scenarios against the plant and the
 // sensor cores. What the message set's quantisation does to a landing, and what the E2E checks
 // and the guidance do with lost and corrupted frames.
+#include "can_loop.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cstdio>
 #include <memory>
 #include <string>
 
-#include "can_loop.hpp"
 #include "lunar/bench/flight.hpp"
 #include "lunar/bench/inprocess.hpp"
 #include "lunar/common/scenario.hpp"
@@ -64,14 +65,18 @@ void expect_same_landing(const std::string& name, WireFormat wire = WireFormat::
   EXPECT_GT(f.ok, 0u);
 }
 
-TEST(CanLoopTest, NominalLandsAsWithoutCanWithinTheQuantisationBound) { expect_same_landing("nominal"); }
+TEST(CanLoopTest, NominalLandsAsWithoutCanWithinTheQuantisationBound) {
+  expect_same_landing("nominal");
+}
 
 // The CAN FD variant carries the same signals: the same bound, every frame a 12-byte FD frame.
 TEST(CanLoopTest, NominalOverCanFdLandsAsWithoutCanWithinTheQuantisationBound) {
   expect_same_landing("nominal", WireFormat::kFd);
 }
 
-TEST(CanLoopTest, Stim300LandsAsWithoutCanWithinTheQuantisationBound) { expect_same_landing("nominal-stim300"); }
+TEST(CanLoopTest, Stim300LandsAsWithoutCanWithinTheQuantisationBound) {
+  expect_same_landing("nominal-stim300");
+}
 
 /// GIVEN the nominal descent WHEN the IMU frames to the board are lost for `loss_ms` from 500 s
 /// (braking) THEN the board counts exactly the lost frames and either rides through or goes to

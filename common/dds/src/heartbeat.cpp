@@ -71,7 +71,9 @@ ServiceOptions parse_service_options(const std::string& process, int argc, char*
     auto* port = app.add_option("--live-port", o.live_port,
                                 "the live stream's port (Foxglove WebSocket + console over HTTP; 0: a free one)")
                      ->check(CLI::Range(0, 65535));
-    app.add_flag_callback("--no-live", [&o] { o.live_port = -1; }, "no live stream")->excludes(port);
+    app.add_flag_callback(
+           "--no-live", [&o] { o.live_port = -1; }, "no live stream")
+        ->excludes(port);
     app.add_option("--live-address", o.live_address, "the live stream's address (default 127.0.0.1)");
     app.add_option("--console-dir", o.console_dir, "the console's files, served on the live port")
         ->check(CLI::ExistingDirectory);

@@ -3,7 +3,6 @@
 #include <boost/math/quadrature/tanh_sinh.hpp>
 #include <boost/math/special_functions/lambert_w.hpp>
 #include <boost/math/tools/roots.hpp>
-
 #include <cmath>
 
 #include "lunar/common/errors.hpp"
@@ -13,9 +12,10 @@ namespace lunar::descent {
 namespace {
 
 // Errors are returned, never thrown: the guidance loop calls this.
-using NoThrow = boost::math::policies::policy<boost::math::policies::domain_error<boost::math::policies::ignore_error>,
-                                               boost::math::policies::overflow_error<boost::math::policies::ignore_error>,
-                                               boost::math::policies::evaluation_error<boost::math::policies::ignore_error>>;
+using NoThrow =
+    boost::math::policies::policy<boost::math::policies::domain_error<boost::math::policies::ignore_error>,
+                                  boost::math::policies::overflow_error<boost::math::policies::ignore_error>,
+                                  boost::math::policies::evaluation_error<boost::math::policies::ignore_error>>;
 
 boost::math::quadrature::tanh_sinh<double, NoThrow>& integrator() {
   static thread_local boost::math::quadrature::tanh_sinh<double, NoThrow> q;  // Boost 1.74: integrate() is not const
@@ -83,8 +83,12 @@ LambertSolution::Integrals LambertSolution::segment(double lo, double hi, bool l
     return d > 0.0 ? std::sqrt(g * R * v) / (g * d * std::sin(a)) : 0.0;
   };
   const auto ft = [&](double a) { return dt(a); };
-  const auto fl = [&](double a) { return a > 0.0 ? std::sqrt(g * R * v_of(a, lower_branch)) * std::cos(a) * dt(a) : 0.0; };
-  const auto fs = [&](double a) { return a > 0.0 ? std::sqrt(g * R * v_of(a, lower_branch)) * std::sin(a) * dt(a) : 0.0; };
+  const auto fl = [&](double a) {
+    return a > 0.0 ? std::sqrt(g * R * v_of(a, lower_branch)) * std::cos(a) * dt(a) : 0.0;
+  };
+  const auto fs = [&](double a) {
+    return a > 0.0 ? std::sqrt(g * R * v_of(a, lower_branch)) * std::sin(a) * dt(a) : 0.0;
+  };
   const bool singular_end = lo <= 0.0 || hi >= alpha_max_ * (1.0 - 1e-12) || lower_branch;
   if (singular_end) {
     auto& q = integrator();
@@ -116,7 +120,7 @@ Point LambertSolution::at(double alpha) const noexcept {
     return Point{alpha, 0.0, p_.u0_mps, p_.y0_m, 0.0, 0.0};  // the start (on W-1 when v0 > 1)
   }
   Integrals acc = v0_ > 1.0 ? segment(p_.alpha0_rad, alpha_max_, true) : Integrals{};  // rising on W-1
-  const Integrals down = segment(std::max(alpha, 0.0), alpha_max_, false);          // descending on W0
+  const Integrals down = segment(std::max(alpha, 0.0), alpha_max_, false);             // descending on W0
   acc.t += down.t;
   acc.loss += down.loss;
   acc.s += down.s;

@@ -1,9 +1,8 @@
 #include "lunar/descent/targeting.hpp"
 
-#include <boost/math/tools/roots.hpp>
-
 #include <algorithm>
 #include <array>
+#include <boost/math/tools/roots.hpp>
 #include <cmath>
 
 #include "lunar/descent/descent.hpp"
@@ -170,7 +169,8 @@ TargetingResult target(const TargetingInput& in, const TargetingConfig& cfg) noe
   } else if (std::fabs(fb) <= ytol) {
     N = b;
   } else {
-    using NoThrow = boost::math::policies::policy<boost::math::policies::evaluation_error<boost::math::policies::ignore_error>>;
+    using NoThrow =
+        boost::math::policies::policy<boost::math::policies::evaluation_error<boost::math::policies::ignore_error>>;
     const auto fy = [&](double n) {
       const double v = f(n);
       return std::fabs(v) <= ytol ? 0.0 : v;  // within tolerance counts as the root

@@ -1,5 +1,4 @@
 #include <boost/math/quadrature/tanh_sinh.hpp>
-
 #include <cmath>
 #include <limits>
 
@@ -21,11 +20,14 @@ double binom(int n, int k) {
 }
 
 /// (1 - r^e) / e from lr = log(r), accurate for r near 1; r = 0 (lr = -inf) gives 1/e.
-double one_minus_pow_over(double lr, double e) noexcept { return -std::expm1(e * lr) / e; }
+double one_minus_pow_over(double lr, double e) noexcept {
+  return -std::expm1(e * lr) / e;
+}
 
 // Errors come back as NaN, never as exceptions: at_by_quadrature() is noexcept.
-using NoThrow = boost::math::policies::policy<boost::math::policies::evaluation_error<boost::math::policies::ignore_error>,
-                                               boost::math::policies::domain_error<boost::math::policies::ignore_error>>;
+using NoThrow =
+    boost::math::policies::policy<boost::math::policies::evaluation_error<boost::math::policies::ignore_error>,
+                                  boost::math::policies::domain_error<boost::math::policies::ignore_error>>;
 
 boost::math::quadrature::tanh_sinh<double, NoThrow>& integrator() {
   static thread_local boost::math::quadrature::tanh_sinh<double, NoThrow> q;  // Boost 1.74: integrate() is not const
@@ -110,11 +112,12 @@ Point TauSolution::at_by_quadrature(double alpha) const noexcept {
   const double it = q.integrate(
       [&](double s) { return s > 0.0 ? std::pow(1.0 + w2 * s * s, tau) * std::pow(s, m - 1.0) : 0.0; }, r, 1.0, tol);
   const double ix = q.integrate(
-      [&](double s) { return s > 0.0 ? std::pow(1.0 + w2 * s * s, 2.0 * tau - 1.0) * std::pow(s, 2.0 * m) : 0.0; }, r, 1.0,
-      tol);
+      [&](double s) { return s > 0.0 ? std::pow(1.0 + w2 * s * s, 2.0 * tau - 1.0) * std::pow(s, 2.0 * m) : 0.0; }, r,
+      1.0, tol);
   const double il = q.integrate(
       [&](double s) {
-        return s > 0.0 ? std::pow(1.0 + w2 * s * s, 2.0 * tau - 1.0) * (1.0 - w2 * s * s) * std::pow(s, 2.0 * m - 1.0) : 0.0;
+        return s > 0.0 ? std::pow(1.0 + w2 * s * s, 2.0 * tau - 1.0) * (1.0 - w2 * s * s) * std::pow(s, 2.0 * m - 1.0)
+                       : 0.0;
       },
       r, 1.0, tol);
   Point pt;

@@ -1,8 +1,8 @@
 // lunar-board-emu: the guidance core as board firmware on SocketCAN: a main loop around the bus
 // interface, no DDS, configured from the flight configuration alone (hil/board/README.md).
-#include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
+#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -24,7 +24,9 @@ namespace {
 
 std::atomic<bool> g_stop{false};
 
-void on_signal(int /*sig*/) { g_stop.store(true); }
+void on_signal(int /*sig*/) {
+  g_stop.store(true);
+}
 
 std::int64_t mono_ns() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())

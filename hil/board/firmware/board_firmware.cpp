@@ -236,7 +236,8 @@ void BoardFirmware::on_frame(const hil::CanFrame& wire_frame, std::int64_t now_n
         break;  // half a sample: not used
       }
       const std::int64_t t = hil::time_from_tag(m.tag, rates_.velocimeter_period_ns, ref_ns_);
-      pending_.velocimeter = guidance::VelocimeterInput{t, Vec3(vxy_half_.value[0], vxy_half_.value[1], m.vz_B_mps), m.valid};
+      pending_.velocimeter =
+          guidance::VelocimeterInput{t, Vec3(vxy_half_.value[0], vxy_half_.value[1], m.vz_B_mps), m.valid};
       break;
     }
     case MsgId::kRetargetSite: {

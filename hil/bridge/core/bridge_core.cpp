@@ -198,8 +198,8 @@ void BridgeCore::on_imu(const ImuIn& s, std::int64_t /*now_wall_ns*/) noexcept {
   const bool valid = (s.status & kValid) != 0U;
   for (std::size_t i = 0; i < 3; ++i) {
     if (valid) {
-      saturated = quantise_carry(s.dv_B_mps[i], hil::kImuDvLsb_mps, kDvMax_mps, dv_residual_[i], dv.dv_B_mps[i]) ||
-                  saturated;
+      saturated =
+          quantise_carry(s.dv_B_mps[i], hil::kImuDvLsb_mps, kDvMax_mps, dv_residual_[i], dv.dv_B_mps[i]) || saturated;
       saturated = quantise_carry(s.dtheta_B_rad[i], hil::kImuDthetaLsb_rad, kDthetaMax_rad, dtheta_residual_[i],
                                  da.dtheta_B_rad[i]) ||
                   saturated;

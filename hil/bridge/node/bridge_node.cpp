@@ -2,8 +2,6 @@
 
 #include <spdlog/spdlog.h>
 
-#include <nlohmann/json.hpp>
-
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -12,12 +10,12 @@
 #include <filesystem>
 #include <fstream>
 #include <mutex>
+#include <nlohmann/json.hpp>
 #include <thread>
 #include <utility>
 #include <vector>
 
 #include "lunar/bridge/bridge_core.hpp"
-#include "node/candump_log.hpp"
 #include "lunar/common/duration_stats.hpp"
 #include "lunar/common/errors.hpp"
 #include "lunar/dds/endpoints.hpp"
@@ -27,6 +25,7 @@
 #include "lunar/guidance/flight_config.hpp"
 #include "lunar/guidance/msg_conversions.hpp"
 #include "lunar/hil/socketcan_bus.hpp"
+#include "node/candump_log.hpp"
 
 namespace lunar::bridge {
 namespace {
@@ -110,8 +109,8 @@ int run_bridge_node(const BridgeOptions& opts) {
   BridgeCore core(cfg);
   dds::Waker waker;
   dds::ShutdownSignal shutdown(&waker);
-  dds::Participant participant({dds::resolve_domain_id(opts.service.domain_id), opts.service.profiles_file,
-                                "lunar_participant", "can-bridge"});
+  dds::Participant participant(
+      {dds::resolve_domain_id(opts.service.domain_id), opts.service.profiles_file, "lunar_participant", "can-bridge"});
   const std::string wprof = opts.service.realtime ? "lunar_realtime_writer" : "lunar_lockstep_writer";
   const std::string rprof = opts.service.realtime ? "lunar_realtime_reader" : "lunar_lockstep_reader";
   dds::Reader<msg::ImuSample> imu_r(participant, rprof, &waker);
@@ -363,8 +362,8 @@ int run_bridge_node(const BridgeOptions& opts) {
           "incomplete; E2E ok {}, lost {}, repeated {}, wrong sequence {}, CRC {}, timeouts {}, unknown ids {}; stale "
           "{}, late {}; DDS->CAN p50 {:.0f} us p99 {:.0f} us; CAN->DDS p50 {:.0f} us p99 {:.0f} us; board response "
           "p50 {:.0f} us p99 {:.0f} us",
-          k.frames_to_board, k.frames_from_board, k.cycles_sent, k.cycles_published, k.cycles_held,
-          k.cycles_incomplete, e.ok + e.ok_some_lost, e.lost, e.repeated, e.wrong_sequence, e.crc_error, e.timeouts,
+          k.frames_to_board, k.frames_from_board, k.cycles_sent, k.cycles_published, k.cycles_held, k.cycles_incomplete,
+          e.ok + e.ok_some_lost, e.lost, e.repeated, e.wrong_sequence, e.crc_error, e.timeouts,
           core.receiver().unknown_ids(), k.stale_dropped, k.late_dropped, st.dds_to_can_p50_us(),
           st.dds_to_can_p99_us(), st.can_to_dds_p50_us(), st.can_to_dds_p99_us(), st.board_response_p50_us(),
           st.board_response_p99_us());
@@ -401,9 +400,12 @@ int run_bridge_node(const BridgeOptions& opts) {
     return core.counters().cycles_published == 0 ? -1 : newest_cycle_ns + flight.rates.guidance_period_ns - 1;
   };
   while (!lockstep.finished(done_ns())) {
-    waker.wait_for([&] { return shutdown.requested() || !rxq.empty() || imu_r.queued() > 0 || alt_r.queued() > 0 ||
-                                vel_r.queued() > 0 || control.queued() > 0 || handover_r.queued() > 0; },
-                   10ms);
+    waker.wait_for(
+        [&] {
+          return shutdown.requested() || !rxq.empty() || imu_r.queued() > 0 || alt_r.queued() > 0 ||
+                 vel_r.queued() > 0 || control.queued() > 0 || handover_r.queued() > 0;
+        },
+        10ms);
     poll_dds();
     hil::RxFrame f;
     while (rxq.pop(f)) {

@@ -18,7 +18,7 @@ struct BridgeOptions {
   /// given: no limit (lockstep waits for the board, deterministically; a dead board ends in the
   /// bench's run timeout, the bridge's heartbeat naming the cycle it waits for).
   double cycle_timeout_ms = 0.0;
-  double bitrate = 1'000'000.0;  ///< nominal bit rate for the bus-load figure [bit/s]
+  double bitrate = 1'000'000.0;       ///< nominal bit rate for the bus-load figure [bit/s]
   double data_bitrate = 5'000'000.0;  ///< CAN FD data-phase bit rate for the bus-load figure [bit/s]
 };
 

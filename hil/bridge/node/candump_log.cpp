@@ -25,7 +25,9 @@ CandumpLog::CandumpLog(std::string path, std::string iface) : path_(std::move(pa
   file_ = std::fopen(path_.c_str(), "w");
 }
 
-CandumpLog::~CandumpLog() { close(); }
+CandumpLog::~CandumpLog() {
+  close();
+}
 
 void CandumpLog::write(std::int64_t wall_ns, const hil::CanFrame& f) {
   if (file_ == nullptr) {

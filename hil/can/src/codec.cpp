@@ -473,9 +473,12 @@ CodecStatus decode(const CanFrame& f, M& m, CodecError* err) noexcept {
   return r.finish(err);
 }
 
+// NOLINTBEGIN(bugprone-macro-parentheses): M is a type, in template arguments and parameter
+// types, where parentheses are not allowed
 #define LUNAR_HIL_CODEC_INSTANTIATE(M)                                                     \
   template CodecStatus encode<M>(const M&, std::uint8_t, CanFrame&, CodecError*) noexcept; \
   template CodecStatus decode<M>(const CanFrame&, M&, CodecError*) noexcept;
+// NOLINTEND(bugprone-macro-parentheses)
 
 LUNAR_HIL_CODEC_INSTANTIATE(CycleSync)
 LUNAR_HIL_CODEC_INSTANTIATE(BenchCommand)

@@ -123,8 +123,7 @@ const char* e2e_result_name(E2eResult r) noexcept {
   return "?";
 }
 
-E2eReceiver::E2eReceiver(std::uint8_t max_delta, WireFormat format) noexcept
-    : max_delta_(max_delta), format_(format) {}
+E2eReceiver::E2eReceiver(std::uint8_t max_delta, WireFormat format) noexcept : max_delta_(max_delta), format_(format) {}
 
 void E2eReceiver::set_timeout(MsgId id, std::int64_t timeout_ns) noexcept {
   const int i = index_of(id);
@@ -134,7 +133,8 @@ void E2eReceiver::set_timeout(MsgId id, std::int64_t timeout_ns) noexcept {
 }
 
 // Classification, in this order: unknown id (or a 29-bit id), wrong length (classic: not 8 bytes,
-// or an FD frame; FD: not a 12-byte FD frame with bit-rate switch), CRC (CRC-8 or CRC-16), then the counter step from the last frame with a good CRC, modulo 15:
+// or an FD frame; FD: not a 12-byte FD frame with bit-rate switch), CRC (CRC-8 or CRC-16), then the counter step from
+// the last frame with a good CRC, modulo 15:
 //   first frame (or after restart_sequences) -> kOk;   0 -> kRepeated;   1 -> kOk;
 //   2..max_delta -> kOkSomeLost (lost += step - 1);   larger -> kWrongSequence (lost += step - 1).
 // Every frame with a good CRC becomes the new reference, so after kWrongSequence the sequence

@@ -43,9 +43,9 @@ guidance::Handover make_handover(const Scenario& sc) {
   out.v_I_mps = s0.v_I_mps + h.velocity_sigma_mps * dv;
   out.q_IB = (s0.q_IB * quat_from_rotvec(h.attitude_sigma_deg * kDegToRad * dq)).normalized();
   out.cov_rv.fill(0.0);
-  for (int i = 0; i < 3; ++i) {
-    out.cov_rv[static_cast<std::size_t>(7 * i)] = h.position_sigma_m * h.position_sigma_m;
-    out.cov_rv[static_cast<std::size_t>(7 * (i + 3))] = h.velocity_sigma_mps * h.velocity_sigma_mps;
+  for (std::size_t i = 0; i < 3; ++i) {
+    out.cov_rv[7 * i] = h.position_sigma_m * h.position_sigma_m;
+    out.cov_rv[7 * (i + 3)] = h.velocity_sigma_mps * h.velocity_sigma_mps;
   }
   out.attitude_sigma_rad = Vec3::Constant(h.attitude_sigma_deg * kDegToRad);
   return out;

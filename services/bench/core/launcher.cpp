@@ -26,6 +26,7 @@ pid_t PosixLauncher::spawn(const std::vector<std::string>& argv, const std::stri
   posix_spawnattr_setsigmask(&attr, &none);  // the child starts with no signal blocked
   posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETSIGMASK);
   std::vector<char*> args;
+  args.reserve(argv.size() + 1);
   for (const auto& a : argv) {
     args.push_back(const_cast<char*>(a.c_str()));
   }

@@ -40,7 +40,8 @@ TrajectoryComparison compare_trajectory(const Scenario& sc, const std::string& c
       ls >> comma >> row[static_cast<std::size_t>(i)];
     }
     if (!ls) {
-      r.message = csv_file + ": unreadable row '" + line + "'";
+      r.message = csv_file;
+      r.message += ": unreadable row '" + line + "'";
       return r;
     }
     flown.push_back(row);

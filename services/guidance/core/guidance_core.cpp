@@ -174,7 +174,7 @@ HandoverCheck GuidanceCore::handover(const Handover& h) noexcept {
   Mat6 P;
   for (int i = 0; i < 6; ++i) {
     for (int j = 0; j < 6; ++j) {
-      P(i, j) = h.cov_rv[static_cast<std::size_t>(6 * i + j)];
+      P(i, j) = h.cov_rv[(6 * static_cast<std::size_t>(i)) + static_cast<std::size_t>(j)];
     }
   }
   bool cov_ok = (h.attitude_sigma_rad.array() >= 0.0).all();
@@ -563,7 +563,7 @@ void GuidanceCore::report(std::int64_t t_ns, const Frame& f, bool stale, Outputs
   out.nav.initialised = true;
   for (int i = 0; i < 6; ++i) {
     for (int j = 0; j < 6; ++j) {
-      out.nav.cov_rv[static_cast<std::size_t>(6 * i + j)] = nav_.P()(i, j);
+      out.nav.cov_rv[(6 * static_cast<std::size_t>(i)) + static_cast<std::size_t>(j)] = nav_.P()(i, j);
     }
   }
   out.status = status_;

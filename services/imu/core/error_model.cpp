@@ -8,9 +8,9 @@
 namespace lunar::imu {
 namespace {
 
-constexpr double kDegPerHour = kDegToRad / 3600.0;      // [rad/s] per [deg/h]
-constexpr double kPerSqrtHour = 1.0 / 60.0;             // [1/sqrt(s)] per [1/sqrt(h)]
-constexpr double kMicroG = 9.80665e-6;                  // [m/s^2]
+constexpr double kDegPerHour = kDegToRad / 3600.0;  // [rad/s] per [deg/h]
+constexpr double kPerSqrtHour = 1.0 / 60.0;         // [1/sqrt(s)] per [1/sqrt(h)]
+constexpr double kMicroG = 9.80665e-6;              // [m/s^2]
 
 }  // namespace
 
@@ -27,19 +27,27 @@ ImuSpec imu_spec(const std::string& name) {
     // datasheet's order (bias +-250 deg/h is the uncompensated spec; 10 deg/h after the
     // calibration a flight unit gets is used here).
     // Bias time constant 0: automatic (see TriadSpec::bias_time_constant_s).
-    s.gyro = {0.15 * kDegToRad * kPerSqrtHour, 0.3 * kDegPerHour, 0.0, 10.0 * kDegPerHour, 500.0, 1e-3,
-              400.0 * kDegToRad, std::ldexp(1.0, -21) * kDegToRad};
-    s.accel = {0.06 * kPerSqrtHour, 50.0 * kMicroG, 0.0, 2000.0 * kMicroG, 500.0, 1e-3, 10.0 * 9.80665,
-               std::ldexp(1.0, -22)};
+    s.gyro = {
+        0.15 * kDegToRad * kPerSqrtHour, 0.3 * kDegPerHour, 0.0, 10.0 * kDegPerHour, 500.0, 1e-3, 400.0 * kDegToRad,
+        std::ldexp(1.0, -21) * kDegToRad};
+    s.accel = {0.06 * kPerSqrtHour, 50.0 * kMicroG,      0.0, 2000.0 * kMicroG, 500.0, 1e-3,
+               10.0 * 9.80665,      std::ldexp(1.0, -22)};
     return s;
   }
   if (name == "ln200s") {
     // Northrop Grumman LN-200S, public datasheet: gyro ARW 0.07 deg/sqrt(h), bias 1 deg/h
     // (repeatability), range +-1000 deg/s; accel VRW 50 ug/sqrt(Hz), bias 300 ug, range +-40 g.
     // The in-run bias instability (Allan floor) is taken as 0.1 deg/h and 50 ug.
-    s.gyro = {0.07 * kDegToRad * kPerSqrtHour, 0.1 * kDegPerHour, 0.0, 1.0 * kDegPerHour, 100.0, 0.1e-3,
-              1000.0 * kDegToRad, std::ldexp(1.0, -19)};
-    s.accel = {50.0 * kMicroG, 50.0 * kMicroG, 0.0, 300.0 * kMicroG, 300.0, 0.1e-3, 40.0 * 9.80665, std::ldexp(1.0, -14)};
+    s.gyro = {0.07 * kDegToRad * kPerSqrtHour,
+              0.1 * kDegPerHour,
+              0.0,
+              1.0 * kDegPerHour,
+              100.0,
+              0.1e-3,
+              1000.0 * kDegToRad,
+              std::ldexp(1.0, -19)};
+    s.accel = {50.0 * kMicroG, 50.0 * kMicroG,      0.0, 300.0 * kMicroG, 300.0, 0.1e-3,
+               40.0 * 9.80665, std::ldexp(1.0, -14)};
     return s;
   }
   throw ConfigError("imu = " + name + ": must be one of ideal, stim300, ln200s");

@@ -102,8 +102,8 @@ struct State {
   Vec3 r;
   Vec3 v;
   double m;
-  Vec3 w;      ///< integral of thrust acceleration (what an ideal accelerometer senses), MCI
-  double T;    ///< thrust [N] (first-order engine lag)
+  Vec3 w;    ///< integral of thrust acceleration (what an ideal accelerometer senses), MCI
+  double T;  ///< thrust [N] (first-order engine lag)
 };
 
 }  // namespace
@@ -139,9 +139,10 @@ void PlantCore::substep(double h_s, const Vec3& omega_B, double thrust_cmd_N, co
   const State k2 = f(add(x0, k1, 0.5 * h_s), 0.5 * h_s);
   const State k3 = f(add(x0, k2, 0.5 * h_s), 0.5 * h_s);
   const State k4 = f(add(x0, k3, h_s), h_s);
-  const State x1 = add(x0, State{k1.r + 2.0 * k2.r + 2.0 * k3.r + k4.r, k1.v + 2.0 * k2.v + 2.0 * k3.v + k4.v,
-                                 k1.m + 2.0 * k2.m + 2.0 * k3.m + k4.m, k1.w + 2.0 * k2.w + 2.0 * k3.w + k4.w,
-                                 k1.T + 2.0 * k2.T + 2.0 * k3.T + k4.T},
+  const State x1 = add(x0,
+                       State{k1.r + 2.0 * k2.r + 2.0 * k3.r + k4.r, k1.v + 2.0 * k2.v + 2.0 * k3.v + k4.v,
+                             k1.m + 2.0 * k2.m + 2.0 * k3.m + k4.m, k1.w + 2.0 * k2.w + 2.0 * k3.w + k4.w,
+                             k1.T + 2.0 * k2.T + 2.0 * k3.T + k4.T},
                        h_s / 6.0);
   const double burned = std::max(0.0, x0.m - x1.m);
   truth_.r_I_m = x1.r;
@@ -204,8 +205,8 @@ const Truth& PlantCore::step(std::int64_t t_next_ns, const Command& cmd_in) {
     const double cap = max_thrust_N(t);
     double thrust_cmd = cmd.engine_on ? cmd.throttle * cap : 0.0;
     Command c = cmd;
-    const double expected = c.mode == ThrustMode::kThrottle ? thrust_cmd
-                                                            : std::min(c.thrust_to_mass_mps2 * truth_.mass_kg, cap);
+    const double expected =
+        c.mode == ThrustMode::kThrottle ? thrust_cmd : std::min(c.thrust_to_mass_mps2 * truth_.mass_kg, cap);
     if (cmd.engine_on && (truth_.propellant_kg <= 0.0 ||
                           truth_.propellant_kg <= std::max(expected, truth_.thrust_N) * h / (veh.isp_s * kG0_mps2))) {
       // Burn-out within this substep: the remaining propellant at the current thrust, then nothing.
@@ -251,8 +252,8 @@ const Truth& PlantCore::step(std::int64_t t_next_ns, const Command& cmd_in) {
   return truth_;
 }
 
-void PlantCore::finish_contact(const Vec3& r_prev, const Vec3& v_prev, double alt_prev,
-                               std::int64_t t_prev_ns, std::int64_t t_ns) {
+void PlantCore::finish_contact(const Vec3& r_prev, const Vec3& v_prev, double alt_prev, std::int64_t t_prev_ns,
+                               std::int64_t t_ns) {
   // Contact inside the last substep: interpolate linearly to the instant altitude was 0.
   const double alt_now = moon_.altitude_m(truth_.r_I_m);
   const double frac = alt_prev > alt_now ? std::clamp(alt_prev / (alt_prev - alt_now), 0.0, 1.0) : 1.0;
@@ -285,7 +286,9 @@ void PlantCore::finish_contact(const Vec3& r_prev, const Vec3& v_prev, double al
   end_ = td;
 }
 
-void PlantCore::finish_time_limit() { finish_without_contact(EndReason::kTimeLimit); }
+void PlantCore::finish_time_limit() {
+  finish_without_contact(EndReason::kTimeLimit);
+}
 
 void PlantCore::finish_without_contact(EndReason reason) {
   Touchdown td;

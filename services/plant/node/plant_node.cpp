@@ -53,7 +53,7 @@ msg::TouchdownReport to_msg(const Touchdown& td, std::int64_t t_ns, std::uint32_
   m.header().sim_time_ns(t_ns);
   m.header().seq(seq);
   m.header().source("plant");
-  m.outcome(td.reason == EndReason::kContact      ? msg::OUTCOME_CONTACT
+  m.outcome(td.reason == EndReason::kContact     ? msg::OUTCOME_CONTACT
             : td.reason == EndReason::kTimeLimit ? msg::OUTCOME_TIME_LIMIT
                                                  : msg::OUTCOME_PROPELLANT_EXHAUSTED);
   m.vertical_speed_mps(td.vertical_speed_mps);
@@ -88,10 +88,11 @@ bool to_core(const msg::ThrustCommand& m, Command& c) {
 void write_realtime_timing(const std::string& out_dir, std::int64_t bus_step_ns, std::uint64_t steps,
                            std::uint64_t overruns, std::uint64_t late_samples, const DurationStats& lateness,
                            const DurationStats& period) {
-  spdlog::info("real-time steps: {} of {} us; start late by p50 {:.0f} us, p99 {:.0f} us, max {:.0f} us; period "
-               "p50 {:.0f} us, p99 {:.0f} us, max {:.0f} us; {} overruns",
-               steps, bus_step_ns / 1000, lateness.percentile_us(50), lateness.percentile_us(99), lateness.max_us(),
-               period.percentile_us(50), period.percentile_us(99), period.max_us(), overruns);
+  spdlog::info(
+      "real-time steps: {} of {} us; start late by p50 {:.0f} us, p99 {:.0f} us, max {:.0f} us; period "
+      "p50 {:.0f} us, p99 {:.0f} us, max {:.0f} us; {} overruns",
+      steps, bus_step_ns / 1000, lateness.percentile_us(50), lateness.percentile_us(99), lateness.max_us(),
+      period.percentile_us(50), period.percentile_us(99), period.max_us(), overruns);
   if (out_dir.empty()) {
     return;
   }
@@ -100,9 +101,8 @@ void write_realtime_timing(const std::string& out_dir, std::int64_t bus_step_ns,
   j["steps"] = steps;
   j["overruns"] = overruns;
   j["late_samples"] = late_samples;
-  j["start_lateness_us"] = {{"p50", lateness.percentile_us(50)},
-                            {"p99", lateness.percentile_us(99)},
-                            {"max", lateness.max_us()}};
+  j["start_lateness_us"] = {
+      {"p50", lateness.percentile_us(50)}, {"p99", lateness.percentile_us(99)}, {"max", lateness.max_us()}};
   j["period_us"] = {{"p1", period.percentile_us(1)},
                     {"p50", period.percentile_us(50)},
                     {"p99", period.percentile_us(99)},
@@ -124,7 +124,8 @@ int run_plant_node(const dds::ServiceOptions& opts) {
 
   dds::Waker waker;
   dds::ShutdownSignal shutdown(&waker);
-  dds::Participant participant({dds::resolve_domain_id(opts.domain_id), opts.profiles_file, "lunar_participant", "plant"});
+  dds::Participant participant(
+      {dds::resolve_domain_id(opts.domain_id), opts.profiles_file, "lunar_participant", "plant"});
   const std::string wprof = opts.realtime ? "lunar_realtime_writer" : "lunar_lockstep_writer";
   const std::string rprof = opts.realtime ? "lunar_realtime_reader" : "lunar_lockstep_reader";
   dds::Writer<msg::SimClock> clock_w(participant, wprof, &waker);
@@ -223,8 +224,8 @@ int run_plant_node(const dds::ServiceOptions& opts) {
       DurationStats period_ns;    // from one step's start to the next
       std::chrono::steady_clock::time_point previous_start;
     } timing;
-    const auto lockstep_timeout = std::chrono::duration_cast<std::chrono::nanoseconds>(
-        std::chrono::duration<double>(opts.lockstep_timeout_s));
+    const auto lockstep_timeout =
+        std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(opts.lockstep_timeout_s));
     publish(msg::RUN_RUNNING);
     while (!lockstep.ended()) {
       const std::int64_t t_k = core.truth().t_ns;
@@ -233,7 +234,12 @@ int run_plant_node(const dds::ServiceOptions& opts) {
         // integrates past it; the sensors and the rest of the bus steps run ahead freely.
         if (sched.guidance_due(t_k)) {
           cmd_r.wake_from(t_k);
-          const auto w = lockstep.await([&] { drain(); return last_cmd_ns >= t_k; }, lockstep_timeout);
+          const auto w = lockstep.await(
+              [&] {
+                drain();
+                return last_cmd_ns >= t_k;
+              },
+              lockstep_timeout);
           if (w == dds::Lockstep::Wait::kTimedOut) {
             const std::string who = "ThrustCommand from the flight computer (lunar-guidance or lunar-can-bridge)";
             spdlog::error("lockstep stalled at step {} (t = {} ns): no {} within {} s", steps, t_k, who,
@@ -251,7 +257,12 @@ int run_plant_node(const dds::ServiceOptions& opts) {
       } else {
         // Real time: the next step starts on the wall clock whatever arrived.
         const auto deadline = wall0 + std::chrono::nanoseconds(t_k + sched.bus_step_ns());
-        lockstep.await([&] { drain(); return false; }, deadline - std::chrono::steady_clock::now());
+        lockstep.await(
+            [&] {
+              drain();
+              return false;
+            },
+            deadline - std::chrono::steady_clock::now());
         const auto started_at = std::chrono::steady_clock::now();
         if (started_at > deadline + std::chrono::nanoseconds(sched.bus_step_ns())) {
           ++overruns;

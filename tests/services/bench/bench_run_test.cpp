@@ -252,9 +252,17 @@ TEST(BenchRunTest, NominalRunSendsTimelineThenStartThenStopAndLands) {
   ASSERT_EQ(b.launcher.spawned.size(), 4u);
   for (std::size_t i = 0; i < kServices.size(); ++i) {
     const bool flight = kServices[i] == "guidance";
-    std::vector<std::string> want = {"/opt/lunar/bin/lunar-" + kServices[i], flight ? "--flight" : "--scenario",
-                                     flight ? b.sc.flight_file : b.opts.scenario_file, "--domain", "7", "--profiles",
-                                     "/etc/lunar/profiles.xml", "--out", b.opts.out_dir, "--run-id", "42"};
+    std::vector<std::string> want = {"/opt/lunar/bin/lunar-" + kServices[i],
+                                     flight ? "--flight" : "--scenario",
+                                     flight ? b.sc.flight_file : b.opts.scenario_file,
+                                     "--domain",
+                                     "7",
+                                     "--profiles",
+                                     "/etc/lunar/profiles.xml",
+                                     "--out",
+                                     b.opts.out_dir,
+                                     "--run-id",
+                                     "42"};
     if (kServices[i] == "monitor") {  // and the live stream's port, the bench's default
       want.insert(want.end(), {"--live-port", "8765"});
     }

@@ -2,12 +2,12 @@
 
 #include <gtest/gtest.h>
 
-#include "lunar/common/constants.hpp"
-#include "lunar/plant/plant_core.hpp"
-
 #include <bit>
 #include <cmath>
 #include <vector>
+
+#include "lunar/common/constants.hpp"
+#include "lunar/plant/plant_core.hpp"
 
 namespace lunar::imu {
 namespace {

@@ -10,9 +10,9 @@ TEST(MonitorCoreTest, SequenceGapsAndReorderingAreCountedPerStream) {
   const std::uint8_t b[2] = {1, 2};
   t.add("lunar/ImuSample", "imu", 1, 0, b, 2);
   t.add("lunar/ImuSample", "imu", 2, 5, b, 2);
-  t.add("lunar/ImuSample", "imu", 5, 20, b, 2);   // 3 and 4 missing
-  t.add("lunar/ImuSample", "imu", 5, 20, b, 2);   // repeated
-  t.add("lunar/TruthState", "plant", 3, 0, b, 2); // 1 and 2 never arrived
+  t.add("lunar/ImuSample", "imu", 5, 20, b, 2);    // 3 and 4 missing
+  t.add("lunar/ImuSample", "imu", 5, 20, b, 2);    // repeated
+  t.add("lunar/TruthState", "plant", 3, 0, b, 2);  // 1 and 2 never arrived
   EXPECT_EQ(t.streams().at("lunar/ImuSample/imu").gaps, 2u);
   EXPECT_EQ(t.streams().at("lunar/ImuSample/imu").out_of_order, 1u);
   EXPECT_EQ(t.streams().at("lunar/TruthState/plant").gaps, 2u);

@@ -46,7 +46,8 @@ TEST(PlantCoreTest, EngineOffOrbitMatchesKeplerOverOnePeriodAndConservesEnergy) 
   const Vec3 kepler = Eigen::AngleAxisd(n * ts, Vec3::UnitZ()) * r0;  // circular, equatorial
   const double closure_m = (p.truth().r_I_m - kepler).norm();
   const double energy_rel = std::fabs((energy(p.truth()) - e0) / e0);
-  std::printf("one period (%.1f s): position vs Kepler %.3e m, relative energy error %.3e\n", ts, closure_m, energy_rel);
+  std::printf("one period (%.1f s): position vs Kepler %.3e m, relative energy error %.3e\n", ts, closure_m,
+              energy_rel);
   EXPECT_LT(closure_m, 1e-3);
   EXPECT_LT(energy_rel, 1e-12);
   EXPECT_FALSE(p.end().has_value());
@@ -102,7 +103,8 @@ TEST(PlantCoreTest, BodyRateBuildsUpWithinTheAngularAccelerationLimit) {
     p.step(k * sc.rates.bus_step_ns, c);
   }
   EXPECT_NEAR(p.truth().omega_B_radps.norm() * kRadToDeg, 5.0, 0.01);
-  const double moved = std::acos(std::clamp((p.truth().q_IB * Vec3::UnitX()).dot(q0 * Vec3::UnitX()), -1.0, 1.0)) * kRadToDeg;
+  const double moved =
+      std::acos(std::clamp((p.truth().q_IB * Vec3::UnitX()).dot(q0 * Vec3::UnitX()), -1.0, 1.0)) * kRadToDeg;
   EXPECT_NEAR(moved, 2.5, 0.01);
 }
 

@@ -24,7 +24,7 @@ inline double allan_deviation(const std::vector<double>& cumulative, std::size_t
     const double d = cumulative[k + 2 * m] - 2.0 * cumulative[k + m] + cumulative[k];
     sum += static_cast<long double>(d) * d;
   }
-  return std::sqrt(static_cast<double>(sum / (2.0L * count)) ) / tau;
+  return std::sqrt(static_cast<double>(sum / (2.0L * count))) / tau;
 }
 
 /// Running sum of increments with a leading zero, the input of allan_deviation().

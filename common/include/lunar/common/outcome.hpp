@@ -16,7 +16,7 @@ enum class EndReason { kContact, kTimeLimit, kPropellantExhausted };
 struct Touchdown {
   EndReason reason = EndReason::kContact;
   bool propellant_exhausted = false;
-  double vertical_speed_mps = 0.0;    ///< downward positive
+  double vertical_speed_mps = 0.0;  ///< downward positive
   double horizontal_speed_mps = 0.0;
   double tilt_deg = 0.0;
   double miss_distance_m = 0.0;
@@ -36,7 +36,7 @@ const char* verdict_name(Verdict v);
 
 /// One scenario limit and whether the run met it.
 struct LimitResult {
-  std::string name;   ///< e.g. "vertical_speed_mps"
+  std::string name;  ///< e.g. "vertical_speed_mps"
   double limit = 0.0;
   double value = 0.0;
   bool pass = false;

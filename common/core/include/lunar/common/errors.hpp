@@ -17,10 +17,10 @@ class ConfigError : public std::runtime_error {
 
 /// Exit codes shared by every executable of the bench.
 enum ExitCode : int {
-  kExitOk = 0,           ///< run completed and every limit passed
-  kExitLimitFailed = 1,  ///< run completed with a limit failed
-  kExitBadInput = 2,     ///< bad scenario, option or file
-  kExitServiceFailed = 3 ///< a service failed or the run timed out
+  kExitOk = 0,            ///< run completed and every limit passed
+  kExitLimitFailed = 1,   ///< run completed with a limit failed
+  kExitBadInput = 2,      ///< bad scenario, option or file
+  kExitServiceFailed = 3  ///< a service failed or the run timed out
 };
 
 [[noreturn]] inline void assert_fail(const char* expr, const char* file, int line) {

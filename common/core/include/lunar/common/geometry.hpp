@@ -37,16 +37,28 @@ inline Vec3 rotvec_from_quat(const Quat& q_in) {
 }
 
 /// Array [w, x, y, z] from a quaternion.
-inline std::array<double, 4> to_array(const Quat& q) { return {q.w(), q.x(), q.y(), q.z()}; }
+inline std::array<double, 4> to_array(const Quat& q) {
+  return {q.w(), q.x(), q.y(), q.z()};
+}
 /// Quaternion from an array [w, x, y, z].
-inline Quat quat_from_array(const std::array<double, 4>& a) { return Quat(a[0], a[1], a[2], a[3]); }
-inline std::array<double, 3> to_array(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
-inline Vec3 vec_from_array(const std::array<double, 3>& a) { return Vec3(a[0], a[1], a[2]); }
+inline Quat quat_from_array(const std::array<double, 4>& a) {
+  return Quat(a[0], a[1], a[2], a[3]);
+}
+inline std::array<double, 3> to_array(const Vec3& v) {
+  return {v.x(), v.y(), v.z()};
+}
+inline Vec3 vec_from_array(const std::array<double, 3>& a) {
+  return Vec3(a[0], a[1], a[2]);
+}
 
 /// True when every component is finite.
-inline bool all_finite(const Vec3& v) { return v.allFinite(); }
+inline bool all_finite(const Vec3& v) {
+  return v.allFinite();
+}
 
 /// Quaternion rotating the unit vector a onto the unit vector b by the shortest arc.
-inline Quat quat_between(const Vec3& a, const Vec3& b) { return Quat::FromTwoVectors(a, b); }
+inline Quat quat_between(const Vec3& a, const Vec3& b) {
+  return Quat::FromTwoVectors(a, b);
+}
 
 }  // namespace lunar

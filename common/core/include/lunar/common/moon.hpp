@@ -42,9 +42,7 @@ class MoonModel {
   Vec3 omega_I() const { return Vec3(0.0, 0.0, cfg_.rotation ? cfg_.rotation_rate_radps : 0.0); }
 
   /// Velocity relative to the rotating surface, MCI axes [m/s].
-  Vec3 v_rel_I(const Vec3& r_I_m, const Vec3& v_I_mps) const {
-    return v_I_mps - omega_I().cross(r_I_m);
-  }
+  Vec3 v_rel_I(const Vec3& r_I_m, const Vec3& v_I_mps) const { return v_I_mps - omega_I().cross(r_I_m); }
 
   /// Altitude above the spherical surface [m].
   double altitude_m(const Vec3& r_I_m) const { return r_I_m.norm() - cfg_.radius_m; }

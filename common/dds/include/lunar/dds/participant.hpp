@@ -6,7 +6,6 @@
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
-
 #include <map>
 #include <mutex>
 #include <stdexcept>
@@ -23,9 +22,9 @@ class DdsError : public std::runtime_error {
 /// How to create a participant.
 struct ParticipantOptions {
   int domain_id = 0;
-  std::string profiles_file;                       ///< XML profiles (deploy/profiles/lunar.xml)
-  std::string profile = "lunar_participant";      ///< participant profile name in that file
-  std::string name;                                ///< participant name seen in discovery
+  std::string profiles_file;                  ///< XML profiles (deploy/profiles/lunar.xml)
+  std::string profile = "lunar_participant";  ///< participant profile name in that file
+  std::string name;                           ///< participant name seen in discovery
 };
 
 /// Default profiles file: $LUNAR_DDS_PROFILES, else the source tree's deploy/profiles/lunar.xml.

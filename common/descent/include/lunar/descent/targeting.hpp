@@ -24,20 +24,20 @@ struct TargetingConfig {
   int n_pitch = 20;                  ///< candidate matrix: final pitch angles, alpha0 down to 0
   int tau_min = 1;                   ///< integer taus tried when calibrating the closed form
   int tau_max = 3;
-  double rtol = 1e-8;                ///< numerical predictor tolerance
+  double rtol = 1e-8;  ///< numerical predictor tolerance
 };
 
 struct TargetingInput {
   double altitude_m = 100e3;
   double speed_mps = 1633.0;
   double alpha_rad = 1.5707963267948966;
-  double range_m = 500e3;        ///< downrange along the surface to the site
-  double crossrange_m = 0.0;     ///< cross range to the site
-  double N_min_mps2 = 0.5;       ///< thrust/mass range of the engine at the current mass
+  double range_m = 500e3;     ///< downrange along the surface to the site
+  double crossrange_m = 0.0;  ///< cross range to the site
+  double N_min_mps2 = 0.5;    ///< thrust/mass range of the engine at the current mass
   double N_max_mps2 = 4.0;
-  double g_mps2 = 1.623;         ///< surface gravity
+  double g_mps2 = 1.623;  ///< surface gravity
   double radius_m = 1737.4e3;
-  double mu_m3ps2 = 4.9028e12;   ///< central gravity of the predictor
+  double mu_m3ps2 = 4.9028e12;  ///< central gravity of the predictor
 };
 
 enum class TargetingVerdict {

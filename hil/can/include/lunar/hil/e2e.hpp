@@ -78,7 +78,9 @@ enum class E2eResult : std::uint8_t {
 };
 const char* e2e_result_name(E2eResult r) noexcept;
 /// True when the frame's data may be used (kOk, kOkSomeLost).
-constexpr bool usable(E2eResult r) noexcept { return r == E2eResult::kOk || r == E2eResult::kOkSomeLost; }
+constexpr bool usable(E2eResult r) noexcept {
+  return r == E2eResult::kOk || r == E2eResult::kOkSomeLost;
+}
 
 /// Counts of one message (or of all of them).
 struct E2eCounters {

@@ -38,17 +38,17 @@ enum class MsgId : std::uint16_t {
   kVelocimeterZ = 0x052,
   kHandover = 0x060,  ///< multiplexed: one entry of the handover state per frame
   // Board to bench (bridge).
-  kThrustCommand = 0x020,    ///< engine on, throttle
-  kThrustDirection = 0x021,  ///< commanded thrust direction, MCI unit vector
-  kBoardHeartbeat = 0x100,   ///< board state, 10 Hz wall clock
-  kBoardDiag = 0x101,        ///< board-side E2E counters, 1 Hz wall clock
-  kStatusPhase = 0x110,      ///< phase, flags, altitude, speed
-  kStatusTrajectory = 0x111, ///< alpha, thrust-to-mass, thrust scale
-  kStatusSite = 0x112,       ///< range to site, crossing angle
-  kStatusPrediction = 0x113, ///< time to go, predicted gate altitude, wait range
-  kStatusSiteLatLon = 0x114, ///< the site guidance flies to
-  kStatusAiding = 0x115,     ///< altimeter / velocimeter updates, rejected innovations
-  kStatusRejects = 0x116,    ///< rejected samples, IMU gaps, rejected commands
+  kThrustCommand = 0x020,     ///< engine on, throttle
+  kThrustDirection = 0x021,   ///< commanded thrust direction, MCI unit vector
+  kBoardHeartbeat = 0x100,    ///< board state, 10 Hz wall clock
+  kBoardDiag = 0x101,         ///< board-side E2E counters, 1 Hz wall clock
+  kStatusPhase = 0x110,       ///< phase, flags, altitude, speed
+  kStatusTrajectory = 0x111,  ///< alpha, thrust-to-mass, thrust scale
+  kStatusSite = 0x112,        ///< range to site, crossing angle
+  kStatusPrediction = 0x113,  ///< time to go, predicted gate altitude, wait range
+  kStatusSiteLatLon = 0x114,  ///< the site guidance flies to
+  kStatusAiding = 0x115,      ///< altimeter / velocimeter updates, rejected innovations
+  kStatusRejects = 0x116,     ///< rejected samples, IMU gaps, rejected commands
   kNavPositionXY = 0x120,
   kNavPositionZ = 0x121,  ///< r_z, mass, initialised
   kNavVelocity = 0x122,
@@ -74,16 +74,16 @@ std::uint8_t time_tag(std::int64_t t_ns, std::int64_t period_ns) noexcept;
 std::int64_t time_from_tag(std::uint8_t tag, std::int64_t period_ns, std::int64_t ref_ns) noexcept;
 
 // ----- Quantisation (physical value of one least significant bit) and ranges -----------------
-inline constexpr double kTimeLsb_s = 1e-6;           ///< CycleSync, BenchCommand times: 1 us
-inline constexpr double kImuDvLsb_mps = 1e-5;        ///< int16: +-0.32767 m/s per interval
-inline constexpr double kImuDthetaLsb_rad = 2e-6;    ///< int15: +-0.032766 rad per interval
-inline constexpr double kAltRangeLsb_m = 0.002;      ///< uint24, offset -100 m: -100 .. 33454.43 m
+inline constexpr double kTimeLsb_s = 1e-6;         ///< CycleSync, BenchCommand times: 1 us
+inline constexpr double kImuDvLsb_mps = 1e-5;      ///< int16: +-0.32767 m/s per interval
+inline constexpr double kImuDthetaLsb_rad = 2e-6;  ///< int15: +-0.032766 rad per interval
+inline constexpr double kAltRangeLsb_m = 0.002;    ///< uint24, offset -100 m: -100 .. 33454.43 m
 inline constexpr double kAltRangeOffset_m = -100.0;
-inline constexpr double kVelLsb_mps = 1e-4;          ///< int24: +-838.86 m/s
-inline constexpr double kSiteLatLsb_deg = 1.2e-5;    ///< int24: +-100.66 deg (0.36 m on the Moon)
-inline constexpr double kSiteLonLsb_deg = 2.4e-5;    ///< int24: +-201.33 deg
-inline constexpr double kThrottleLsb = 2e-5;         ///< uint16: 0 .. 1.3107
-inline constexpr double kDirectionLsb = 1.0 / 32767; ///< int16 components: -1 .. 1
+inline constexpr double kVelLsb_mps = 1e-4;           ///< int24: +-838.86 m/s
+inline constexpr double kSiteLatLsb_deg = 1.2e-5;     ///< int24: +-100.66 deg (0.36 m on the Moon)
+inline constexpr double kSiteLonLsb_deg = 2.4e-5;     ///< int24: +-201.33 deg
+inline constexpr double kThrottleLsb = 2e-5;          ///< uint16: 0 .. 1.3107
+inline constexpr double kDirectionLsb = 1.0 / 32767;  ///< int16 components: -1 .. 1
 // Handover entries: r int32 1 mm; v int32 1 um/s; q int32 2^-30; covariance and sigmas IEEE float32.
 inline constexpr double kHandoverRLsb_m = 1e-3;
 inline constexpr double kHandoverVLsb_mps = 1e-6;
@@ -163,13 +163,20 @@ struct VelocimeterZ {
 
 /// Index of a handover entry (the kHandover multiplexer).
 enum class HandoverIndex : std::uint8_t {
-  kRx = 0, kRy, kRz,      ///< int32 x 1 mm
-  kVx, kVy, kVz,          ///< int32 x 1 um/s
-  kQw, kQx, kQy, kQz,     ///< int32 x 2^-30
-  kCov0,                  ///< 10..30: float32, the upper triangle of cov_rv row by row (21 values)
-  kSigmaAtt0 = 31,        ///< 31..33: float32, attitude 1-sigma about the MCI axes [rad]
-  kEpoch = 34,            ///< int32 x 1 ms: header.sim_time_ns of the state
-  kCommit = 35,           ///< value = number of entries before it (35): the set is complete
+  kRx = 0,
+  kRy,
+  kRz,  ///< int32 x 1 mm
+  kVx,
+  kVy,
+  kVz,  ///< int32 x 1 um/s
+  kQw,
+  kQx,
+  kQy,
+  kQz,              ///< int32 x 2^-30
+  kCov0,            ///< 10..30: float32, the upper triangle of cov_rv row by row (21 values)
+  kSigmaAtt0 = 31,  ///< 31..33: float32, attitude 1-sigma about the MCI axes [rad]
+  kEpoch = 34,      ///< int32 x 1 ms: header.sim_time_ns of the state
+  kCommit = 35,     ///< value = number of entries before it (35): the set is complete
 };
 inline constexpr std::uint8_t kHandoverEntries = 36;
 
@@ -201,7 +208,7 @@ enum class BoardState : std::uint8_t {
   kReady = 2,            ///< handover accepted, no cycle run yet
   kRunning = 3,
   kSafeMode = 4,
-  kConfigError = 5,      ///< the firmware's configuration is inconsistent: engine off
+  kConfigError = 5,  ///< the firmware's configuration is inconsistent: engine off
 };
 
 /// kBoardHeartbeat: tag = state; uptime_ms uint32 (bit 16); handover_check uint4 (bit 48, the

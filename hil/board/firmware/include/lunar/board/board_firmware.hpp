@@ -26,21 +26,21 @@ inline constexpr std::size_t kTxQueueCapacity = 64;
 
 /// What the firmware counted (beyond its E2E receiver's counts).
 struct FirmwareCounters {
-  std::uint64_t cycles = 0;              ///< guidance cycles run
+  std::uint64_t cycles = 0;                ///< guidance cycles run
   std::uint64_t cycles_uninitialised = 0;  ///< CycleSync before a handover: outputs sent, nothing flown
-  std::uint64_t imu_samples = 0;         ///< complete IMU samples (both frames) taken
-  std::uint64_t imu_incomplete = 0;      ///< an IMU frame whose partner never came
-  std::uint64_t stale_samples = 0;       ///< a sample at or before one already consumed (mis-tagged or replayed)
-  std::uint64_t overflow = 0;            ///< more samples than a cycle holds
-  std::uint64_t decode_errors = 0;       ///< E2E good, payload out of its DBC range
-  std::uint64_t commands = 0;            ///< operator commands queued
-  std::uint64_t commands_rejected = 0;   ///< refused by the core, or a retarget without its site
+  std::uint64_t imu_samples = 0;           ///< complete IMU samples (both frames) taken
+  std::uint64_t imu_incomplete = 0;        ///< an IMU frame whose partner never came
+  std::uint64_t stale_samples = 0;         ///< a sample at or before one already consumed (mis-tagged or replayed)
+  std::uint64_t overflow = 0;              ///< more samples than a cycle holds
+  std::uint64_t decode_errors = 0;         ///< E2E good, payload out of its DBC range
+  std::uint64_t commands = 0;              ///< operator commands queued
+  std::uint64_t commands_rejected = 0;     ///< refused by the core, or a retarget without its site
   std::uint64_t handovers_accepted = 0;
   std::uint64_t handovers_rejected = 0;
   std::uint64_t resets = 0;
-  std::uint64_t tx_overflow = 0;         ///< frames not queued: the transmit queue was full
-  std::uint64_t encode_errors = 0;       ///< an output refused by the codec (not sent)
-  std::uint64_t telemetry_saturated = 0; ///< a status or navigation value sent as its signal range's end
+  std::uint64_t tx_overflow = 0;          ///< frames not queued: the transmit queue was full
+  std::uint64_t encode_errors = 0;        ///< an output refused by the codec (not sent)
+  std::uint64_t telemetry_saturated = 0;  ///< a status or navigation value sent as its signal range's end
 };
 
 /// The first frame of a two-frame sample, waiting for its partner with the same time tag.
@@ -107,8 +107,8 @@ class BoardFirmware {
   // Samples received and not yet consumed by a cycle (a cycle takes those stamped <= its time).
   guidance::Inputs pending_;
   guidance::Inputs cycle_in_;
-  std::int64_t ref_ns_ = 0;           ///< the newest CycleSync time: the reference of the time tags
-  std::int64_t last_imu_ns_ = -1;     ///< newest IMU time taken
+  std::int64_t ref_ns_ = 0;        ///< the newest CycleSync time: the reference of the time tags
+  std::int64_t last_imu_ns_ = -1;  ///< newest IMU time taken
   std::int64_t last_cycle_ns_ = -1;
   // An IMU sample is two frames: the delta-velocity waits here for its delta-angle; the
   // velocimeter's x, y for its z.

@@ -69,8 +69,8 @@ struct BoardCycle {
   std::array<double, 3> u_thrust_I{1.0, 0.0, 0.0};
   /// Which of the status and navigation frames of the cycle arrived (bit per frame, see kAllOutputs).
   std::uint32_t have = 0;
-  guidance::Status status;  ///< message: the phase's name (the board sends no text)
-  guidance::Nav nav;        ///< cov_rv: the diagonal only (the board sends 1-sigma values)
+  guidance::Status status;             ///< message: the phase's name (the board sends no text)
+  guidance::Nav nav;                   ///< cov_rv: the diagonal only (the board sends 1-sigma values)
   std::int64_t sync_sent_wall_ns = 0;  ///< when the CycleSync went out
   std::int64_t rx_wall_ns = 0;         ///< kernel receive time of the cycle's last frame
 };
@@ -186,10 +186,10 @@ class BridgeCore {
   std::int64_t imu_done_ns_ = 0;
   std::int64_t newest_alt_ns_ = 0;
   std::int64_t newest_vel_ns_ = 0;
-  bool waiting_ = false;          ///< lockstep: a cycle is out, its outputs not all in
+  bool waiting_ = false;            ///< lockstep: a cycle is out, its outputs not all in
   std::int64_t last_sent_ns_ = -1;  ///< the newest cycle sent
   std::int64_t last_published_ns_ = -1;
-  BoardCycle assembly_;           ///< the outputs of the newest cycle being received
+  BoardCycle assembly_;  ///< the outputs of the newest cycle being received
   bool assembling_ = false;
   BoardCycle last_command_;  ///< for a held cycle
   std::int64_t sync_sent_wall_ns_ = 0;

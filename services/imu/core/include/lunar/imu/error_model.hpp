@@ -17,17 +17,17 @@ namespace lunar::imu {
 
 /// One sensor triad (gyros or accelerometers), SI units.
 struct TriadSpec {
-  double random_walk = 0.0;          ///< ARW [rad/sqrt(s)] or VRW [m/s/sqrt(s)]
-  double bias_instability = 0.0;     ///< Allan floor [rad/s] or [m/s^2]
+  double random_walk = 0.0;       ///< ARW [rad/sqrt(s)] or VRW [m/s/sqrt(s)]
+  double bias_instability = 0.0;  ///< Allan floor [rad/s] or [m/s^2]
   /// Gauss-Markov correlation time; 0 = automatic, 4 (N/B)^2: white noise N/sqrt(tau) meets the
   /// floor B at (N/B)^2, and with T four times that, white noise plus Gauss-Markov has a local
   /// minimum (the floor) near T/2, inside the region before the Markov hump.
   double bias_time_constant_s = 0.0;
-  double turn_on_bias = 0.0;         ///< 1-sigma run-to-run bias [rad/s] or [m/s^2]
-  double scale_factor_ppm = 0.0;     ///< 1-sigma scale-factor error
-  double misalignment_rad = 0.0;     ///< 1-sigma axis misalignment
-  double range = 0.0;                ///< saturation [rad/s] or [m/s^2]; 0 = none
-  double lsb = 0.0;                  ///< quantum of an increment [rad] or [m/s]; 0 = none
+  double turn_on_bias = 0.0;      ///< 1-sigma run-to-run bias [rad/s] or [m/s^2]
+  double scale_factor_ppm = 0.0;  ///< 1-sigma scale-factor error
+  double misalignment_rad = 0.0;  ///< 1-sigma axis misalignment
+  double range = 0.0;             ///< saturation [rad/s] or [m/s^2]; 0 = none
+  double lsb = 0.0;               ///< quantum of an increment [rad] or [m/s]; 0 = none
 };
 
 struct ImuSpec {

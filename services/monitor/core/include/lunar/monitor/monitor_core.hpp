@@ -15,8 +15,8 @@ namespace lunar::monitor {
 /// One writer's stream on one topic.
 struct StreamStats {
   std::uint64_t samples = 0;
-  std::uint64_t gaps = 0;            ///< samples missing according to header.seq
-  std::uint64_t out_of_order = 0;    ///< seq not above the last one
+  std::uint64_t gaps = 0;          ///< samples missing according to header.seq
+  std::uint64_t out_of_order = 0;  ///< seq not above the last one
   std::uint32_t last_seq = 0;
   std::int64_t last_sim_time_ns = 0;
   Digest digest;

@@ -58,7 +58,7 @@ struct ClientPublication {
 /// Limits of one client's protocol state.
 inline constexpr std::size_t kMaxSubscriptions = 256;
 inline constexpr std::size_t kMaxClientChannels = 16;
-inline constexpr std::size_t kMaxClientMessageBytes = 64 * 1024;
+inline constexpr std::size_t kMaxClientMessageBytes = std::size_t{64} * 1024;
 
 /// One client's protocol state: its subscriptions and the channels it advertised. Every
 /// malformed or refused message gets a status reply naming what was wrong; nothing throws.
