@@ -149,11 +149,12 @@ add_test(NAME integration.mcap_tools
           ${CMAKE_CURRENT_BINARY_DIR}/integration-mcap-tools)
 set_tests_properties(integration.mcap_tools PROPERTIES LABELS integration RESOURCE_LOCK dds_shm TIMEOUT 600
                      ENVIRONMENT "${LUNAR_TEST_ENV}")
-# The console in headless chromium (playwright-core) during a real-time run.
+# The console in headless chromium (playwright-core) during a real-time run. Alone: beside another
+# test the page's main thread (software WebGL) stalled for seconds and missed its waits.
 add_test(NAME integration.console
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/console_test.sh $<TARGET_FILE_DIR:lunar-bench>
           ${CMAKE_CURRENT_BINARY_DIR}/integration-console)
-set_tests_properties(integration.console PROPERTIES LABELS integration RESOURCE_LOCK dds_shm TIMEOUT 600
+set_tests_properties(integration.console PROPERTIES LABELS integration RUN_SERIAL TRUE TIMEOUT 600
                      ENVIRONMENT "${LUNAR_TEST_ENV}")
 # The console's axis numbers (ticks, ranges, labels), its pure module run by node's test runner.
 find_program(NODE_EXECUTABLE node REQUIRED)

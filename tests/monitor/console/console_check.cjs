@@ -1,9 +1,11 @@
 // The console in a real browser: playwright-core drives Debian's headless chromium to the page
 // lunar-monitor serves, while a bench run flies.
-//   node console_check.cjs URL SCREENSHOT.png OUT.json
-// URL is the console's, with #token=... . Checks, in order: the page connects; its plots get
-// points and redraw; the phase changes from COAST to BRAKING (the short scenario's ignition at
-// 10 s); abort asks for confirmation, "no" sends nothing, "yes" sends it and the reply says
+//   node console_check.cjs URL_FILE SCREENSHOT.png OUT.json
+// URL_FILE is where the test writes the console's URL (with #token=...) once the bench prints it:
+// the browser starts first, beside the bench, so the page opens before the ignition. Checks, in
+// order: the page connects; its plots get
+// points and redraw; the phase changes from COAST to BRAKING (the short scenario's ignition, at
+// 20 s in the test); abort asks for confirmation, "no" sends nothing, "yes" sends it and the reply says
 // accepted; guidance's phase becomes ABORT; no error on the page. Saves a screenshot at the end.
 "use strict";
 const fs = require("fs");
@@ -13,8 +15,26 @@ function die(msg) {
   console.error(`console_check: ${msg}`);
   process.exit(1);
 }
+/** A failed check inside the browser session: thrown, so the session's record is written (with the
+ *  page's errors so far) and the browser closed before the exit. */
+class CheckFailed extends Error {}
+function fail(msg) {
+  throw new CheckFailed(msg);
+}
 
-async function main(url, screenshot, outFile) {
+/** The URL the test writes into urlFile (up to 120 s). */
+async function urlFrom(urlFile) {
+  for (let i = 0; i < 1200; i++) {
+    if (fs.existsSync(urlFile)) {
+      const url = fs.readFileSync(urlFile, "utf8").trim();
+      if (url.length > 0) return url; // the test writes it whole (a rename)
+    }
+    await new Promise((r) => setTimeout(r, 100));
+  }
+  die(`no URL in ${urlFile} after 120 s`);
+}
+
+async function main(urlFile, screenshot, outFile) {
   const browser = await chromium.launch({
     executablePath: process.env.LUNAR_CHROMIUM || "/usr/bin/chromium",
     headless: true,
@@ -31,13 +51,16 @@ async function main(url, screenshot, outFile) {
     ],
   });
   const out = { errors: [], requests: [], phases: [], counts: null, points: null };
+  let failed = null;
+  let page = null;
   try {
-    const page = await browser.newPage({ viewport: { width: 1600, height: 1000 } });
+    page = await browser.newPage({ viewport: { width: 1600, height: 1000 } });
     page.on("pageerror", (e) => out.errors.push(`pageerror: ${e.stack || e.message}`));
     page.on("console", (m) => {
       if (m.type() === "error") out.errors.push(`console: ${m.text()}`);
     });
     page.on("request", (r) => out.requests.push(r.url()));
+    const url = await urlFrom(urlFile);
     await page.goto(url, { waitUntil: "load", timeout: 30000 });
     await page.waitForFunction(() => document.querySelector("#connection")?.textContent === "connected", null,
       { timeout: 30000 });
@@ -49,24 +72,30 @@ async function main(url, screenshot, outFile) {
     const first = await page.evaluate(() => ({ ...window.lunarConsole.points }));
     const phaseNow = async () => (await page.textContent("#phase")).trim();
     out.phases.push(await phaseNow());
+    if (out.phases[0] !== "COAST") {
+      fail(`the page showed ${out.phases[0]} first, not COAST: it connected after the ignition ` +
+        `(sim time ${(await page.textContent("#sim-time").catch(() => "?")).trim()} s)`);
+    }
     await page.waitForFunction(() => document.querySelector("#phase").textContent.trim() === "BRAKING", null,
       { timeout: 60000 });
     out.phases.push(await phaseNow());
-    const later = await page.evaluate(() => ({ ...window.lunarConsole.points }));
-    if (!(later["plot-alt-downrange"] > first["plot-alt-downrange"])) {
-      die(`the altitude plot did not grow: ${JSON.stringify(first)} -> ${JSON.stringify(later)}`);
-    }
+    // the plots go on growing (polled: the phase may change within a tick of the first look)
+    await page.waitForFunction((n) => window.lunarConsole.points["plot-alt-downrange"] > n,
+      first["plot-alt-downrange"], { timeout: 20000 }).catch(async () => {
+      const later = await page.evaluate(() => ({ ...window.lunarConsole.points }));
+      fail(`the altitude plot did not grow in 20 s: ${JSON.stringify(first)} -> ${JSON.stringify(later)}`);
+    });
     // Abort asks first: "no" sends nothing.
     await page.click("#btn-abort");
-    await page.waitForSelector("#confirm-abort", { state: "visible", timeout: 5000 });
+    await page.waitForSelector("#confirm-abort", { state: "visible", timeout: 20000 });
     await page.click("#confirm-abort-no");
-    await page.waitForSelector("#confirm-abort", { state: "hidden", timeout: 5000 });
+    await page.waitForSelector("#confirm-abort", { state: "hidden", timeout: 20000 });
     const before = (await page.textContent("#command-status")).trim();
     await page.waitForTimeout(500);
-    if ((await phaseNow()) === "ABORT") die("the phase is ABORT after the operator said no");
+    if ((await phaseNow()) === "ABORT") fail("the phase is ABORT after the operator said no");
     // "yes" sends it, the reply says accepted, guidance enters its abort phase.
     await page.click("#btn-abort");
-    await page.waitForSelector("#confirm-abort", { state: "visible", timeout: 5000 });
+    await page.waitForSelector("#confirm-abort", { state: "visible", timeout: 20000 });
     await page.click("#confirm-abort-yes");
     await page.waitForFunction((b) => {
       const t = document.querySelector("#command-status").textContent;
@@ -82,15 +111,22 @@ async function main(url, screenshot, outFile) {
     out.messages = (await page.textContent("#messages")).slice(0, 2000);
     await page.screenshot({ path: screenshot });
     const foreign = out.requests.filter((u) => !/^(http|ws):\/\/127\.0\.0\.1:\d+\//.test(u) && !u.startsWith("data:"));
-    if (foreign.length) die(`the page asked for something not on 127.0.0.1: ${foreign.slice(0, 5).join(", ")}`);
-    if (out.errors.length) die(`errors on the page: ${out.errors.slice(0, 5).join(" | ")}`);
+    if (foreign.length) fail(`the page asked for something not on 127.0.0.1: ${foreign.slice(0, 5).join(", ")}`);
+    if (out.errors.length) fail(`errors on the page: ${out.errors.slice(0, 5).join(" | ")}`);
+  } catch (e) {
+    failed = e instanceof CheckFailed ? e.message : String(e.stack || e); // a wait that timed out, too
+    if (page) out.messages = ((await page.textContent("#messages").catch(() => "")) || "").slice(0, 2000);
   } finally {
     fs.writeFileSync(outFile, JSON.stringify(out, null, 1));
     await browser.close();
   }
+  if (failed) {
+    const errs = out.errors.length ? ` | errors on the page: ${out.errors.slice(0, 5).join(" | ")}` : "";
+    die(`${failed}${errs} | page messages: ${(out.messages || "").slice(0, 600)}`);
+  }
   console.log(JSON.stringify({ phases: out.phases, commandStatus: out.commandStatus, points: out.points }));
 }
 
-const [url, screenshot, outFile] = process.argv.slice(2);
-if (!outFile) die("usage: console_check.cjs URL SCREENSHOT.png OUT.json");
-main(url, screenshot, outFile).catch((e) => die(e.stack || String(e)));
+const [urlFile, screenshot, outFile] = process.argv.slice(2);
+if (!outFile) die("usage: console_check.cjs URL_FILE SCREENSHOT.png OUT.json");
+main(urlFile, screenshot, outFile).catch((e) => die(e.stack || String(e)));

@@ -775,10 +775,15 @@ function tick() {
     showCan();
 
     let redrawn = false;
+    // each plot on its own: one that fails (reported below) does not stop the others
     const redraw = (plot, id, series, cols) => {
       if (plot.drawnStamp === series.stamp) return;
       plot.drawnStamp = series.stamp;
-      plot.setData(cols);
+      try {
+        plot.setData(cols);
+      } catch (e) {
+        reportTickError(`${id}: ${e && e.stack ? e.stack : e}`);
+      }
       pub.points[id] = plot.points;
       redrawn = true;
     };
@@ -815,15 +820,20 @@ function tick() {
     const navText = latest.navInitialised === false ? "(nav not initialised)" : navUnpaired > 0 ? `${navPairs} pairs, ${navUnpaired} unpaired` : "";
     setText(ui.navPairs, navText);
   } catch (e) {
-    // a bug here must not stop the console: log each distinct error once
-    const text = `console error: ${e && e.message ? e.message : e}`;
-    if (!tickErrors.has(text) && tickErrors.size < 20) {
-      tickErrors.add(text);
-      log.add(text, "error");
-    }
+    reportTickError(e && e.stack ? e.stack : e);
   }
 }
 const tickErrors = new Set();
+/** A bug in the tick must not stop the console: each distinct error shown once, and on the
+ *  browser's console (where a test sees it). */
+function reportTickError(what) {
+  const text = `console error: ${what}`;
+  if (!tickErrors.has(text) && tickErrors.size < 20) {
+    tickErrors.add(text);
+    log.add(text.split("\n")[0], "error");
+    console.error(text);
+  }
+}
 setInterval(tick, TICK_MS);
 
 // ---------------------------------------------------------------------------------------------
