@@ -64,20 +64,19 @@ async function main(urlFile, screenshot, outFile) {
     await page.goto(url, { waitUntil: "load", timeout: 30000 });
     await page.waitForFunction(() => document.querySelector("#connection")?.textContent === "connected", null,
       { timeout: 30000 });
+    const phaseNow = async () => (await page.textContent("#phase")).trim();
+    out.phases.push(await phaseNow()); // at the connection
     // The plots update: points come and they are redrawn.
     await page.waitForFunction(() => {
       const c = window.lunarConsole;
       return c && c.points["plot-alt-downrange"] > 5 && c.points["plot-speed"] > 5 && c.redraws > 2;
     }, null, { timeout: 60000 });
     const first = await page.evaluate(() => ({ ...window.lunarConsole.points }));
-    const phaseNow = async () => (await page.textContent("#phase")).trim();
-    out.phases.push(await phaseNow());
-    if (out.phases[0] !== "COAST") {
-      fail(`the page showed ${out.phases[0]} first, not COAST: it connected after the ignition ` +
-        `(sim time ${(await page.textContent("#sim-time").catch(() => "?")).trim()} s)`);
-    }
-    await page.waitForFunction(() => document.querySelector("#phase").textContent.trim() === "BRAKING", null,
-      { timeout: 60000 });
+    // The phase changes from COAST to BRAKING: the page's own log of the transition (a loaded page
+    // may take seconds between two looks at #phase).
+    await page.waitForFunction(() => /phase COAST → BRAKING/.test(document.querySelector("#messages").textContent),
+      null, { timeout: 60000 }).catch(() => fail(`no COAST → BRAKING in the page's messages (phase at the ` +
+        `connection: ${out.phases[0]}; the page must open before the ignition)`));
     out.phases.push(await phaseNow());
     // the plots go on growing (polled: the phase may change within a tick of the first look)
     await page.waitForFunction((n) => window.lunarConsole.points["plot-alt-downrange"] > n,
