@@ -95,6 +95,21 @@ assert int(live["lastTimeNs"]) >= 19.9e9, live["lastTimeNs"]
 print(f"replay: {sum(v['live'] for v in cmp.values())} data messages decoded, all of the recording")
 PY
 
+# Ctrl-C while it waits for its first client: a clean end (exit 0), nothing served.
+"$MON" replay "$REC" --live-port 0 > "$WORK/replay-int.log" 2>&1 &
+replay=$!
+trap 'kill "$replay" 2>/dev/null || true' EXIT
+for _ in $(seq 100); do
+  grep -q "^replay: waiting for a client" "$WORK/replay-int.log" && break
+  sleep 0.1
+done
+kill -INT "$replay"
+rc=0
+wait "$replay" || rc=$?
+trap - EXIT
+[ "$rc" = 0 ] || { cat "$WORK/replay-int.log"; fail "replay interrupted while waiting: exit $rc"; }
+grep -q "^replay: 0 of [0-9]* messages" "$WORK/replay-int.log" || { cat "$WORK/replay-int.log"; fail "replay interrupted"; }
+
 # 4. bad input: one line with the byte offset, exit 2
 bad() {  # bad NAME EXPECTED_PATTERN COMMAND...
   local name=$1 pattern=$2 rc=0

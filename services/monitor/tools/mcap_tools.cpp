@@ -483,34 +483,30 @@ int run_replay(const ReplayOptions& o) {
   const auto wall0 = Clock::now();
   const std::uint64_t t0 = msgs.front().log_ns;
   std::size_t i = 0;
+  // when message k is due on the wall clock (at full speed: now)
+  const auto due_at = [&](std::size_t k) {
+    return wall0 + std::chrono::nanoseconds(
+                       static_cast<std::int64_t>(speed > 0.0 ? static_cast<double>(msgs[k].log_ns - t0) / speed : 0.0));
+  };
+  std::uint64_t served_ns = t0;  // log time of the newest message served
   while (i < msgs.size() && !stopped()) {
-    if (speed > 0.0) {
-      const auto due =
-          wall0 + std::chrono::nanoseconds(static_cast<std::int64_t>(static_cast<double>(msgs[i].log_ns - t0) / speed));
-      if (Clock::now() < due) {
-        waker.wait_for(stopped, due - Clock::now());
-        continue;
-      }
+    if (Clock::now() < due_at(i)) {
+      waker.wait_for(stopped, due_at(i) - Clock::now());
+      continue;
     }
-    // everything due by now (at full speed: a batch), then the time
+    // everything due by now (at full speed: a batch of 4096), then the time
     const auto now = Clock::now();
-    std::size_t n = 0;
-    while (i < msgs.size() && n < 4096) {
-      if (speed > 0.0 && wall0 + std::chrono::nanoseconds(
-                                     static_cast<std::int64_t>(static_cast<double>(msgs[i].log_ns - t0) / speed)) >
-                             now) {
-        break;
-      }
+    for (std::size_t n = 0; i < msgs.size() && n < 4096 && due_at(i) <= now; ++i, ++n) {
       server->publish(msgs[i].channel, msgs[i].log_ns, arena.data() + msgs[i].at, msgs[i].size);
-      ++i;
-      ++n;
+      served_ns = msgs[i].log_ns;
     }
-    server->set_time(msgs[i - 1].log_ns);
+    server->set_time(served_ns);
   }
+  // (interrupted before the first message, nothing was served: served_ns is t0)
   const double wall_s = std::chrono::duration<double>(Clock::now() - wall0).count();
   server->broadcast_status(live::StatusLevel::kInfo, fmt::format("replay finished: {} of {} messages", i, msgs.size()));
   std::cout << fmt::format("replay: {} of {} messages in {:.3f} s wall ({:.1f}x)", i, msgs.size(), wall_s,
-                           wall_s > 0 ? seconds(msgs[i - 1].log_ns - t0) / wall_s : 0.0)
+                           wall_s > 0 ? seconds(served_ns - t0) / wall_s : 0.0)
             << std::endl;
   if (!o.exit_at_end) {
     std::cout << "replay: serving until interrupted (Ctrl-C)" << std::endl;
