@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # GIVEN a real-time run WHEN the monitor stalls (SIGSTOP for 1.5 s, then SIGCONT) THEN the
-# recording still holds every sample of every data writer: the writers are reliable (KEEP_LAST
+# recording still holds every sample of every data writer (not the heartbeats: see below): the writers are reliable (KEEP_LAST
 # 1000) for the recorder's reliable readers while the control loop reads best effort. Checked:
 # digest.json and the recording's own lunar_streams record say 0 gaps, every TruthState from
 # sequence 1 to the last one (20 s at 200 Hz) is in the file, and the receipt times show the
@@ -52,9 +52,13 @@ assert len(seqs) == 4001, f"{len(seqs)} TruthState samples, 20 s at 200 Hz is 40
 rx = [int(r["publish_time_ns"]) for r in rows]
 pause = max(b - a for a, b in zip(rx, rx[1:])) / 1e9
 assert pause >= 1.3, f"no stall seen in the receipt times (longest pause {pause:.3f} s)"
+# every data topic (those of the run digest; heartbeats are liveness, the latest per process by
+# design: KEEP_LAST 1 at the writer, so a stalled monitor may miss some, and they are not checked)
+data = {k.rsplit("/", 1)[0] for k in digest["streams"]}
+assert {"lunar/TruthState", "lunar/ImuSample", "lunar/NavState", "lunar/GuidanceStatus"} <= data, data
 for c in info["channels"]:
-    if c["gaps_checked"]:
-        assert c["gaps"] == 0 and c["backwards"] == 0, c
+    if c["topic"] in data:
+        assert c["gaps_checked"] and c["gaps"] == 0 and c["backwards"] == 0, c
 print(f"monitor stalled {pause:.2f} s; {len(seqs)} TruthState samples 1..{seqs[-1]}, 0 gaps in "
       f"{digest['samples']} samples; real-time factor {run['real_time_factor']:.3f}")
 PY
