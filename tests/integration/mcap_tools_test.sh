@@ -99,10 +99,12 @@ PY
 "$MON" replay "$REC" --live-port 0 > "$WORK/replay-int.log" 2>&1 &
 replay=$!
 trap 'kill "$replay" 2>/dev/null || true' EXIT
-for _ in $(seq 100); do
+for _ in $(seq 300); do
   grep -q "^replay: waiting for a client" "$WORK/replay-int.log" && break
   sleep 0.1
 done
+grep -q "^replay: waiting for a client" "$WORK/replay-int.log" ||
+  { cat "$WORK/replay-int.log"; fail "replay did not wait for a client within 30 s"; }
 kill -INT "$replay"
 rc=0
 wait "$replay" || rc=$?

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # GIVEN a real-time run WHEN the monitor stalls (SIGSTOP for 1.5 s, then SIGCONT) THEN the
-# recording still holds every sample of every data writer (not the heartbeats: see below): the writers are reliable (KEEP_LAST
-# 1000) for the recorder's reliable readers while the control loop reads best effort. Checked:
+# recording still holds every sample of every data writer (not the heartbeats: see below): the
+# writers are reliable (KEEP_LAST 1000) for the recorder's reliable readers while the control loop
+# reads best effort. Checked:
 # digest.json and the recording's own lunar_streams record say 0 gaps, every TruthState from
 # sequence 1 to the last one (20 s at 200 Hz) is in the file, and the receipt times show the
 # stall (the samples of those 1.5 s arrived after it, late but all there); the flight itself
