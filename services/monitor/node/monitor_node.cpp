@@ -142,15 +142,6 @@ void write_live_file(const std::filesystem::path& path, const std::string& url, 
   }
 }
 
-/// The console built next to this executable (<build>/console beside <build>/bin), or "" when
-/// there is none (then / answers 404).
-std::filesystem::path installed_console_dir() {
-  std::error_code ec;
-  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
-  const std::filesystem::path dir = exe.parent_path().parent_path() / "console";
-  return !ec && std::filesystem::exists(dir / "index.html", ec) ? dir : std::filesystem::path();
-}
-
 /// What the console needs of the run besides the stream: the Moon, the site, the limits.
 std::map<std::string, std::string> live_metadata(const Scenario& sc, const dds::ServiceOptions& opts) {
   const auto num = [](double v) { return fmt::format("{}", v); };
@@ -193,6 +184,13 @@ msg::BenchCommand to_msg(live::OperatorRequest::Command c) {
 }
 
 }  // namespace
+
+std::filesystem::path installed_console_dir() {
+  std::error_code ec;
+  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  const std::filesystem::path dir = exe.parent_path().parent_path() / "console";
+  return !ec && std::filesystem::exists(dir / "index.html", ec) ? dir : std::filesystem::path();
+}
 
 int run_monitor_node(const dds::ServiceOptions& opts) {
   const lunar::Scenario sc = lunar::load_scenario(opts.scenario_file);

@@ -26,6 +26,7 @@
 #include "lunar/dds/waker.hpp"
 #include "lunar/live/live_server.hpp"
 #include "lunar/monitor/omgidl.hpp"
+#include "node/monitor_node.hpp"
 
 namespace lunar::monitor {
 namespace {
@@ -172,16 +173,11 @@ int run_info(const std::string& path, bool json) {
     }
     (void)read_mcap(storage, [&](const McapMessageView& m) { counters.at(m.channel_id)->add(m.data, m.log_time_ns); });
   }
-  const std::uint64_t compressed = [&] {
-    std::uint64_t n = 0;
-    for (const auto& c : r.chunks) {
-      n += c.compressed_bytes;
-    }
-    return n;
-  }();
+  std::uint64_t compressed = 0;
   std::uint64_t uncompressed = 0;
   std::set<std::string> compressions;
   for (const auto& c : r.chunks) {
+    compressed += c.compressed_bytes;
     uncompressed += c.uncompressed_bytes;
     compressions.insert(c.compression.empty() ? "none" : c.compression);
   }
@@ -376,14 +372,6 @@ int run_export(const std::string& path, const std::string& topic, const std::str
   return report_read_error(path, r);
 }
 
-/// The console next to this executable (as the monitor's run finds it).
-std::filesystem::path console_dir_near_exe() {
-  std::error_code ec;
-  const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
-  const auto dir = exe.parent_path().parent_path() / "console";
-  return !ec && std::filesystem::exists(dir / "index.html", ec) ? dir : std::filesystem::path();
-}
-
 struct ReplayOptions {
   std::string path;
   std::string speed = "1";
@@ -439,7 +427,7 @@ int run_replay(const ReplayOptions& o) {
   live::LiveServerOptions lo;
   lo.address = o.address;
   lo.port = static_cast<std::uint16_t>(o.port);
-  lo.static_dir = o.console_dir.empty() ? console_dir_near_exe() : std::filesystem::path(o.console_dir);
+  lo.static_dir = o.console_dir.empty() ? installed_console_dir() : std::filesystem::path(o.console_dir);
   for (const auto& m : r.metadata) {
     if (m.name == "lunar_run") {
       lo.metadata = m.metadata;
