@@ -90,7 +90,13 @@ PhaseResult terminal_descent(const Frame& f, const GuidanceConfig& g, double rad
   const double v_profile =
       std::sqrt(g.touchdown_speed_mps * g.touchdown_speed_mps + 2.0 * g.terminal_decel_mps2 * h_profile);
   double v_ref = std::min(v_profile, g.terminal_max_descent_mps);
-  double a_ff = v_profile < g.terminal_max_descent_mps && h_profile > 0.0 ? g.terminal_decel_mps2 : 0.0;
+  // The profile's own deceleration as it is flown: d(v_profile)/dt = -a v_down / v_profile. The
+  // full a only at the profile's speed; none when not descending. (A constant a_ff balanced the
+  // velocity loop short of the profile: where velocity_gain * v_profile = a the lander hovered
+  // for good, 3.9 m up in a smoke-campaign run.)
+  double a_ff = v_profile < g.terminal_max_descent_mps && h_profile > 0.0
+                    ? g.terminal_decel_mps2 * std::clamp(f.v_down / v_profile, 0.0, 1.0)
+                    : 0.0;
   // A long divert is flown while descending, where the tilt limit is wide, not in the hover:
   // descend no faster than reaching the hold altitude when over the site allows.
   const double t_arrive = 2.0 * dist / std::max(v_cap, kMinDivertSpeed_mps);
