@@ -14,7 +14,7 @@ if(LUNAR_BOARD)
 endif()
 
 # lunar::logging: spdlog set-up of every process (host only).
-add_library(lunar_logging STATIC logging/src/logging.cpp)
+add_library(lunar_logging STATIC logging/src/logging.cpp logging/src/applied_file.cpp)
 target_include_directories(lunar_logging PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/logging/include)
 target_link_libraries(lunar_logging PUBLIC lunar_common_core PRIVATE spdlog::spdlog lunar_warnings)
 
@@ -22,6 +22,7 @@ target_link_libraries(lunar_logging PUBLIC lunar_common_core PRIVATE spdlog::spd
 # recording, logging, YAML field reading.
 add_library(lunar_common STATIC
   src/scenario.cpp
+  src/applied.cpp
   src/scenario_state.cpp
   src/outcome.cpp
   src/mcap_writer.cpp

@@ -74,6 +74,8 @@ lunar_add_test(NAME predictor_test LABEL unit SOURCES services/guidance/predicto
 lunar_add_test(NAME guidance_no_alloc_test LABEL unit SOURCES services/guidance/guidance_no_alloc_test.cpp
   LIBS lunar_bench_core)
 lunar_add_test(NAME monitor_core_test LABEL unit SOURCES services/monitor/monitor_core_test.cpp LIBS lunar_monitor_core)
+lunar_add_test(NAME monitor_reference_test LABEL unit SOURCES services/monitor/reference_test.cpp
+  LIBS lunar_monitor_core nlohmann_json::nlohmann_json)
 lunar_add_test(NAME omgidl_test LABEL unit SOURCES services/monitor/omgidl_test.cpp LIBS lunar_monitor_core lunar::dds)
 # The live stream: the Foxglove WebSocket protocol core, and its server over loopback sockets.
 find_package(Boost 1.74 REQUIRED)
@@ -85,6 +87,7 @@ lunar_add_test(NAME live_server_test LABEL unit SOURCES services/monitor/live_se
 set_source_files_properties(services/monitor/live_server_test.cpp PROPERTIES COMPILE_OPTIONS -Wno-null-dereference)
 lunar_add_test(NAME bench_core_test LABEL unit SOURCES services/bench/bench_core_test.cpp LIBS lunar_bench_core)
 lunar_add_test(NAME bench_run_test LABEL unit SOURCES services/bench/bench_run_test.cpp LIBS lunar_bench_core)
+lunar_add_test(NAME campaign_test LABEL unit SOURCES services/bench/campaign_test.cpp LIBS lunar_bench_core)
 lunar_add_test(NAME dds_test LABEL unit SOURCES dds/dds_test.cpp dds/lockstep_test.cpp LIBS lunar::dds)
 
 # ---- hil-bus block: the CAN bus interface (lunar::can_bus) and the fault gateway ----
@@ -160,6 +163,8 @@ set_tests_properties(integration.console PROPERTIES LABELS integration RUN_SERIA
 find_program(NODE_EXECUTABLE node REQUIRED)
 add_test(NAME console.ticks COMMAND ${NODE_EXECUTABLE} --test ${CMAKE_CURRENT_SOURCE_DIR}/monitor/console/ticks_test.mjs)
 set_tests_properties(console.ticks PROPERTIES LABELS unit TIMEOUT 60)
+add_test(NAME console.overlay COMMAND ${NODE_EXECUTABLE} --test ${CMAKE_CURRENT_SOURCE_DIR}/monitor/console/overlay_test.mjs)
+set_tests_properties(console.overlay PROPERTIES LABELS unit TIMEOUT 60)
 add_test(NAME integration.bench_realtime
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/bench_realtime_test.sh $<TARGET_FILE_DIR:lunar-bench>
           ${CMAKE_CURRENT_BINARY_DIR}/integration-realtime)
@@ -203,6 +208,16 @@ set_tests_properties(integration.guidance_flight_only PROPERTIES LABELS integrat
 # The guidance core built as board firmware by the board preset, and flown (tests/board).
 add_test(NAME board.build_and_fly COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/board/board_build_test.sh)
 set_tests_properties(board.build_and_fly PROPERTIES LABELS integration TIMEOUT 900)
+# lunar-bench campaign on the shipped smoke campaign (ten terminal-gate flights, two at once), its
+# reports read by independent parsers, --resume, a crashed run, SIGINT, a bad file.
+add_test(NAME integration.campaign
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/campaign_test.sh ${flight_bin}
+          ${CMAKE_CURRENT_BINARY_DIR}/integration-campaign ${LUNAR_SOURCE_DIR})
+set_tests_properties(integration.campaign PROPERTIES LABELS integration RESOURCE_LOCK dds_shm TIMEOUT 900
+                     PROCESSORS 2 ENVIRONMENT "${LUNAR_TEST_ENV}")
+if(LUNAR_FLIGHT_BIN_DIR)
+  set_tests_properties(integration.campaign PROPERTIES FIXTURES_REQUIRED flight_bin)
+endif()
 # The closed-loop scenarios of the issue on the multi-process bench (the in-process runs are in
 # bench_core_test): landed within their limits, touchdown identical to the in-process run.
 foreach(scenario nominal nominal-stim300 crossrange-5deg retarget descent-orbit-100x15 descent-orbit-perilune mismatch-all)

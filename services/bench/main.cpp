@@ -11,6 +11,7 @@
 #include "lunar/common/logging.hpp"
 #include "lunar/dds/participant.hpp"
 #include "node/bench_node.hpp"
+#include "node/campaign_runner.hpp"
 
 namespace {
 
@@ -69,11 +70,48 @@ int main(int argc, char** argv) {
       ->excludes(live_port);
   run->add_option("--bridge-arg", opts.bridge_args, "an extra argument of lunar-can-bridge (repeatable)")
       ->allow_extra_args(false);
+  lunar::bench::CampaignOptions copts;
+  auto* campaign = app.add_subcommand("campaign", "run a campaign of scenarios (sweeps, Monte Carlo, faults)");
+  campaign->add_option("campaign", copts.campaign_file, "campaign YAML file")->required()->check(CLI::ExistingFile);
+  campaign->add_option("--out", copts.out_dir,
+                       "folder of the campaign's runs and reports (default out/campaigns/NAME)");
+  campaign->add_option("--jobs", copts.jobs, "benches at once (default: as many as the processors)")
+      ->check(CLI::Range(1, 64));
+  campaign->add_flag("--resume", copts.resume, "skip the runs already finished in --out (same scenario)");
+  campaign->add_flag("--inprocess", copts.inprocess, "fly each run with lunar-bench run --inprocess (no DDS)");
+  campaign
+      ->add_option("--refly", copts.refly,
+                   "with --inprocess: fly this many runs again on the multi-process bench (the worst and others at "
+                   "random), which must land them the same (default 3)")
+      ->check(CLI::Range(0, 1000));
+  campaign->add_option("--domain-base", copts.domain_base, "job slot k flies on DDS domain BASE + k (default 120)")
+      ->check(CLI::Range(0, 232));
+  campaign->add_option("--profiles", copts.profiles_file, "Fast DDS XML profiles of every run");
+  campaign->add_option("--bin-dir", copts.bin_dir, "directory of lunar-bench and the services (default: this one's)");
+  bool campaign_quiet = false;
+  campaign->add_flag("--quiet", campaign_quiet, "no progress line");
+  campaign->add_flag("--dry-run", copts.dry_run, "plan and check every run's scenario, fly none");
+  campaign->add_option("--limit", copts.limit, "fly only the first N runs of the plan")->check(CLI::Range(1, 100000));
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     const int rc = app.exit(e);
     return rc == 0 ? 0 : lunar::kExitBadInput;
+  }
+  if (campaign->parsed()) {
+    copts.progress = !campaign_quiet;
+    if (copts.bin_dir.empty()) {
+      copts.bin_dir = self_dir();
+    }
+    try {
+      return lunar::bench::run_campaign(copts);
+    } catch (const lunar::ConfigError& e) {
+      std::cerr << "lunar-bench campaign: " << e.what() << "\n";
+      return lunar::kExitBadInput;
+    } catch (const std::exception& e) {
+      std::cerr << "lunar-bench campaign: failed: " << e.what() << "\n";
+      return lunar::kExitServiceFailed;
+    }
   }
   opts.progress = !quiet;
   try {

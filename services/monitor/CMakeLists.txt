@@ -1,6 +1,6 @@
-add_library(lunar_monitor_core STATIC core/monitor_core.cpp core/omgidl.cpp)
+add_library(lunar_monitor_core STATIC core/monitor_core.cpp core/omgidl.cpp core/reference.cpp)
 target_include_directories(lunar_monitor_core PUBLIC core/include)
-target_link_libraries(lunar_monitor_core PUBLIC lunar::common PRIVATE lunar_warnings)
+target_link_libraries(lunar_monitor_core PUBLIC lunar::common PRIVATE lunar::descent nlohmann_json::nlohmann_json lunar_warnings)
 
 # The live stream: the Foxglove WebSocket protocol, pure (lunar_live_core), and its server over
 # Boost.Beast (lunar_live, header-only Boost.Asio on a thread of its own).

@@ -49,6 +49,44 @@ TEST(DdsTest, ReliableSamplesArriveInOrderBetweenTwoParticipants) {
   EXPECT_TRUE(w.wait_for_acks(5.0));
 }
 
+TEST(DdsTest, StampedSamplesCarryTheirWritingAndReceiptWallTimes) {
+  Waker waker;
+  Participant a(options("a"));
+  Participant b(options("b"));
+  Writer<msg::ImuSample> w(a, "lunar_lockstep_writer", &waker);
+  Reader<msg::ImuSample> r(b, "lunar_lockstep_reader", &waker);
+  r.stamp_receipts();
+  ASSERT_TRUE(waker.wait_for([&] { return w.matched() == 1 && r.matched() == 1; }, 10s));
+  const auto unix_ns = [] {
+    return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
+        .count();
+  };
+  const std::int64_t before = unix_ns();
+  for (std::uint32_t i = 1; i <= 20; ++i) {
+    msg::ImuSample s;
+    s.header().seq(i);
+    ASSERT_TRUE(w.write(s));
+  }
+  ASSERT_TRUE(waker.wait_for([&] { return r.received() == 20; }, 10s));
+  const std::int64_t after = unix_ns();
+  std::vector<msg::ImuSample> got;
+  std::vector<std::int64_t> rx;
+  std::vector<std::int64_t> src;
+  r.take_all(got, &rx, &src);
+  ASSERT_EQ(got.size(), 20u);
+  ASSERT_EQ(rx.size(), 20u);
+  ASSERT_EQ(src.size(), 20u);
+  for (std::size_t i = 0; i < got.size(); ++i) {
+    // both on the system clock, the writing first
+    EXPECT_GE(src[i], before - 1'000'000) << i;
+    EXPECT_LE(src[i], rx[i]) << i;
+    EXPECT_LE(rx[i], after + 1'000'000) << i;
+    if (i > 0) {
+      EXPECT_GE(src[i], src[i - 1]) << i;
+    }
+  }
+}
+
 TEST(DdsTest, TransientLocalControlReachesALateJoiner) {
   Waker waker;
   Participant a(options("a"));

@@ -3,7 +3,9 @@
 # decoded against the advertised IDL with @foxglove/omgidl-serialization; npm ci from
 # tests/monitor/live's lock file) during a lockstep run:
 #   1. the bench prints where the stream is; serverInfo has the time and clientPublish
-#      capabilities; every channel is cdr with its omgidl schema; time frames carry sim time;
+#      capabilities; the bench's topics are cdr with their omgidl schema, the monitor's own
+#      (reference trajectory, latency probe) json with a JSON Schema; time frames carry sim time;
+#      the latency probes carry the plant's, the monitor's receipt and sending wall times in order;
 #   2. every message the client decoded is in the same run's recording (read with @mcap/core)
 #      with the same values, and on every data topic it got all of them from its first one on
 #      (lockstep: nothing dropped);
@@ -60,7 +62,13 @@ info = live["serverInfo"]
 assert info["name"] == "lunar-monitor" and set(info["capabilities"]) == {"time", "clientPublish"}, info
 assert info["supportedEncodings"] == ["json"] and info["metadata"]["scenario"] == "short", info
 topics = {c["topic"] for c in live["channels"]}
-assert {"lunar/TruthState", "lunar/GuidanceStatus", "lunar/Heartbeat", "lunar/BenchControl"} <= topics, topics
+assert {"lunar/TruthState", "lunar/GuidanceStatus", "lunar/Heartbeat", "lunar/BenchControl",
+        "lunar/monitor/ReferenceTrajectory", "lunar/monitor/StreamProbe"} <= topics, topics
+probes = live["probes"]
+assert len(probes) >= 5, f"{len(probes)} latency probes"
+for t, p in probes:
+    assert p["topic"] == "lunar/TruthState" and p["seq"] % 64 == 0 and int(t) == p["sim_time_ns"], p
+    assert 0 < p["source_wall_ns"] <= p["receipt_wall_ns"] <= p["sent_wall_ns"], p
 # time frames: sim time, up to the end of the 30 s run
 assert live["timeFrames"] > 20, live["timeFrames"]
 assert 25e9 <= int(live["lastTimeNs"]) <= 30.1e9, live["lastTimeNs"]

@@ -53,8 +53,14 @@ for key, st in d["streams"].items():
 for topic, n in per_topic.items():
     assert r["perTopic"].get(topic, 0) >= n, (topic, r["perTopic"].get(topic), n)
 for c in r["channels"]:
+    if c["topic"] == "lunar/monitor/ReferenceTrajectory":  # the monitor's own, JSON
+        assert c["messageEncoding"] == "json" and c["schemaEncoding"] == "jsonschema", c
+        assert c["schemaName"] == "lunar.monitor.ReferenceTrajectory", c
+        continue
     assert c["messageEncoding"] == "cdr" and c["schemaEncoding"] == "omgidl", c
     assert c["schemaName"].startswith("lunar::msg::"), c
+# the gravity turn planned at the ignition (10 s): one message
+assert r["perTopic"].get("lunar/monitor/ReferenceTrajectory") == 1, r["perTopic"]
 assert r["library"].startswith("lunar-monitor "), r["library"]
 # log time is sim time (the short run lasts 20 s), publish time the wall clock (after 2020)
 assert int(r["firstLogTime"]) >= 0 and int(r["lastLogTime"]) <= 21_000_000_000, (r["firstLogTime"], r["lastLogTime"])

@@ -2,6 +2,7 @@
 
 #include "lunar/bench/flight.hpp"
 #include "lunar/common/schedule.hpp"
+#include "lunar/guidance/flight_config.hpp"
 #include "lunar/guidance/guidance_core.hpp"
 #include "lunar/imu/imu_core.hpp"
 
@@ -78,6 +79,10 @@ InprocessResult run_loop(const Scenario& sc, const guidance::Config& flight, Fli
   plant::Command cmd;
   cmd.u_thrust_I = plant.truth().q_IB * Vec3::UnitX();
   InprocessResult r;
+  bool in_safe_mode = false;
+  r.applied["plant"] = plant.applied_values();
+  r.applied["imu"] = sensors.applied_values();
+  r.applied["guidance"] = guidance::flight_values(flight);
   sensors.step(0, to_imu(plant.truth()));
   if (trajectory != nullptr) {
     trajectory->add(plant.truth().t_ns, plant.truth().r_I_m, plant.truth().v_I_mps);
@@ -98,6 +103,10 @@ InprocessResult run_loop(const Scenario& sc, const guidance::Config& flight, Fli
       const guidance::Outputs out = gnc.step(t, gin);
       h.after_step(out);
       r.guidance_aborted = r.guidance_aborted || out.status.phase == guidance::Phase::kAbort;
+      if (out.status.safe_mode && !in_safe_mode) {
+        ++r.safe_mode_entries;
+      }
+      in_safe_mode = out.status.safe_mode;
       gin.imu_count = 0;
       gin.altimeter.reset();
       gin.velocimeter.reset();

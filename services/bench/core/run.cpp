@@ -16,6 +16,7 @@
 #include "lunar/bench/flight.hpp"
 #include "lunar/bench/inprocess.hpp"
 #include "lunar/bench/trajectory_check.hpp"
+#include "lunar/common/applied.hpp"
 #include "lunar/common/errors.hpp"
 #include "lunar/common/time.hpp"
 
@@ -573,6 +574,12 @@ int run_inprocess_mode(const RunOptions& opts, const Scenario& sc, RunSummary& s
   s.steps = r.steps;
   s.touchdown = r.touchdown;
   s.guidance_aborted = r.guidance_aborted;
+  s.safe_mode_entries = r.safe_mode_entries;
+  for (const auto& [service, values] : r.applied) {
+    if (const std::string e = write_applied(s.out_dir, service, values); !e.empty()) {
+      std::cerr << "lunar-bench: applied parameters not written: " << e << "\n";
+    }
+  }
   s.verdict = Verdict::kLanded;  // placeholder, judged below
   judge_run(s, sc);
   s.message = s.verdict == Verdict::kCrashed ? "the lander CRASHED" : "";

@@ -104,6 +104,7 @@ nlohmann::json to_json(const RunSummary& s) {
   j["gaps"] = s.gaps;
   j["message"] = s.message;
   j["guidance_aborted"] = s.guidance_aborted;
+  j["safe_mode_entries"] = s.safe_mode_entries ? nlohmann::json(*s.safe_mode_entries) : nlohmann::json(nullptr);
   j["out_dir"] = s.out_dir;
   return j;
 }

@@ -172,4 +172,32 @@ Config load_flight_config(const std::string& path) {
   return parse(read_file(path, "flight configuration"), path, Config{}, 0);
 }
 
+std::map<std::string, double> flight_values(const Config& cfg) {
+  std::map<std::string, double> v;
+  v["flight.moon.mu_m3ps2"] = cfg.moon.mu_m3ps2;
+  v["flight.moon.radius_m"] = cfg.moon.radius_m;
+  v["flight.moon.rotation_rate_radps"] = cfg.moon.rotation_rate_radps;
+  v["flight.vehicle.dry_mass_kg"] = cfg.vehicle.dry_mass_kg;
+  v["flight.vehicle.propellant_kg"] = cfg.vehicle.propellant_kg;
+  v["flight.vehicle.max_thrust_N"] = cfg.vehicle.max_thrust_N;
+  v["flight.vehicle.isp_s"] = cfg.vehicle.isp_s;
+  v["flight.vehicle.throttle_min"] = cfg.vehicle.throttle_min;
+  v["flight.vehicle.throttle_max"] = cfg.vehicle.throttle_max;
+  v["flight.vehicle.thrust_time_constant_s"] = cfg.vehicle.thrust_time_constant_s;
+  v["flight.site.lat_deg"] = cfg.site.lat_deg;
+  v["flight.site.lon_deg"] = cfg.site.lon_deg;
+  const GuidanceConfig& g = cfg.guidance;
+  v["flight.guidance.gate_altitude_m"] = g.gate_altitude_m;
+  v["flight.guidance.gate_speed_mps"] = g.gate_speed_mps;
+  v["flight.guidance.throttle_margin"] = g.throttle_margin;
+  v["flight.guidance.terminal_decel_mps2"] = g.terminal_decel_mps2;
+  v["flight.guidance.terminal_max_descent_mps"] = g.terminal_max_descent_mps;
+  v["flight.guidance.touchdown_speed_mps"] = g.touchdown_speed_mps;
+  v["flight.guidance.terminal_constant_rate_altitude_m"] = g.terminal_constant_rate_altitude_m;
+  v["flight.guidance.velocity_gain_per_s"] = g.velocity_gain_per_s;
+  v["flight.guidance.max_tilt_deg"] = g.max_tilt_deg;
+  v["flight.guidance.abort_altitude_m"] = g.abort_altitude_m;
+  return v;
+}
+
 }  // namespace lunar::guidance

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <utility>
 
+#include "lunar/common/applied_file.hpp"
 #include "lunar/common/errors.hpp"
 #include "lunar/common/time.hpp"
 #include "lunar/dds/endpoints.hpp"
@@ -39,6 +40,10 @@ void stamp(msg::SampleHeader& h, std::int64_t t_ns, std::uint32_t seq) {
 int run_guidance_node(const dds::ServiceOptions& opts) {
   const Config cfg = load_flight_config(opts.flight_file);
   GuidanceCore core(cfg);
+  // The flight configuration as the core holds it (a campaign checks each parameter it set).
+  if (const std::string e = write_applied(opts.out_dir, "guidance", flight_values(core.config())); !e.empty()) {
+    spdlog::warn("applied parameters not written: {}", e);
+  }
   const FlightSchedule sched{cfg.rates};
 
   dds::Waker waker;

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "lunar/common/applied.hpp"
 #include "lunar/common/constants.hpp"
 #include "lunar/common/errors.hpp"
 #include "lunar/common/schedule.hpp"
@@ -204,6 +205,16 @@ Outputs ImuCore::step(std::int64_t t_ns, const TruthInput& truth) {
     out.velocimeter = velocimeter(t_ns, truth);
   }
   return out;
+}
+
+std::map<std::string, double> ImuCore::applied_values() const {
+  std::map<std::string, double> applied;
+  for (const auto& [k, v] : scenario_values(cfg_.scenario)) {
+    if (k.rfind("sensors.", 0) == 0) {
+      applied[k] = v;
+    }
+  }
+  return applied;
 }
 
 }  // namespace lunar::imu

@@ -5,7 +5,9 @@
 #include <atomic>
 #include <chrono>
 #include <limits>
+#include <map>
 
+#include "lunar/common/applied.hpp"
 #include "lunar/common/errors.hpp"
 #include "lunar/dds/endpoints.hpp"
 #include "lunar/dds/lockstep.hpp"
@@ -41,6 +43,10 @@ void stamp(msg::SampleHeader& h, std::int64_t t_ns, std::uint32_t seq) {
 int run_imu_node(const dds::ServiceOptions& opts) {
   const Scenario sc = load_scenario(opts.scenario_file);
   ImuCore core(Config{sc});
+  // The sensors' configuration as the core holds it (a campaign checks each parameter it set).
+  if (const std::string e = write_applied(opts.out_dir, "imu", core.applied_values()); !e.empty()) {
+    spdlog::warn("applied parameters not written: {}", e);
+  }
 
   dds::Waker waker;
   dds::ShutdownSignal shutdown(&waker);

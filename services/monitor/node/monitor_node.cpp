@@ -30,6 +30,7 @@
 #include "lunar/dds/shutdown.hpp"
 #include "lunar/live/live_server.hpp"
 #include "lunar/monitor/monitor_core.hpp"
+#include "lunar/monitor/reference.hpp"
 
 namespace lunar::monitor {
 namespace {
@@ -68,7 +69,8 @@ struct TypedChannel : Channel {
   std::size_t drain(McapWriter& mcap, StreamTracker& tracker) override {
     batch.clear();
     receipts.clear();
-    reader.take_all(batch, &receipts);
+    sources.clear();
+    reader.take_all(batch, &receipts, &sources);
     for (std::size_t i = 0; i < batch.size(); ++i) {
       const T& s = batch[i];
       const std::vector<std::uint8_t> bytes = dds::serialize(s);
@@ -77,6 +79,9 @@ struct TypedChannel : Channel {
       mcap.write_message(channel_id, s.header().seq(), t, rx, bytes.data(), bytes.size());
       if (tap.server != nullptr) {
         tap.server->publish(live_id, t, bytes.data(), bytes.size());
+        if (on_live) {
+          on_live(s, i < sources.size() ? sources[i] : 0, static_cast<std::int64_t>(rx));
+        }
       }
       if (in_digest) {
         tap.sim_time_ns = std::max(tap.sim_time_ns, t);
@@ -94,12 +99,66 @@ struct TypedChannel : Channel {
   dds::Reader<T> reader;
   std::vector<T> batch;
   std::vector<std::int64_t> receipts;
+  std::vector<std::int64_t> sources;
   std::uint16_t channel_id = 0;
   bool in_digest;
   LiveTap& tap;
   std::uint32_t live_id = 0;
   std::function<void(const T&)> observe;  ///< called for every sample after it is recorded
+  /// Called for every sample after it went to the live stream: its writer's wall time of writing
+  /// and the monitor's of receipt [ns since the UNIX epoch].
+  std::function<void(const T&, std::int64_t source_ns, std::int64_t receipt_ns)> on_live;
 };
+
+/// A channel of the monitor's own, in JSON (schema encoding jsonschema): recorded (record()) or
+/// for the live stream only (live()).
+struct JsonChannel {
+  JsonChannel(McapWriter& mcap, LiveTap& live_tap, const char* topic, const char* schema_name, const char* schema,
+              bool recorded)
+      : tap(live_tap) {
+    if (recorded) {
+      channel_id = mcap.add_channel(mcap.add_schema(schema_name, "jsonschema", schema), topic, "json");
+    }
+    live_id = static_cast<std::uint32_t>(tap.channels.size() + 1);
+    tap.channels.push_back({live_id, topic, "json", schema_name, schema, "jsonschema"});
+  }
+  void record(McapWriter& mcap, std::uint64_t log_time_ns, std::uint64_t publish_time_ns, const std::string& text) {
+    mcap.write_message(channel_id, ++seq, log_time_ns, publish_time_ns,
+                       reinterpret_cast<const std::uint8_t*>(text.data()), text.size());
+    live(log_time_ns, text);
+  }
+  void live(std::uint64_t log_time_ns, const std::string& text) const {
+    if (tap.server != nullptr) {
+      tap.server->publish(live_id, log_time_ns, reinterpret_cast<const std::uint8_t*>(text.data()), text.size());
+    }
+  }
+  LiveTap& tap;
+  std::uint16_t channel_id = 0;
+  std::uint32_t live_id = 0;
+  std::uint32_t seq = 0;
+};
+
+/// The stream's latency probe (live only): now and then, a TruthState's wall times of writing (by
+/// the plant) and of receipt (by the monitor), sent right after it; the console times its own
+/// arrival of that sample against them.
+inline constexpr const char* kProbeTopic = "lunar/monitor/StreamProbe";
+inline constexpr const char* kProbeSchemaName = "lunar.monitor.StreamProbe";
+inline constexpr const char* kProbeSchema = R"({
+  "title": "lunar.monitor.StreamProbe",
+  "description": "Wall times of one TruthState on its way to the clients: written by the plant, received and sent on by the monitor",
+  "type": "object",
+  "properties": {
+    "topic": {"type": "string"},
+    "seq": {"type": "integer"},
+    "sim_time_ns": {"type": "integer"},
+    "source_wall_ns": {"type": "integer", "description": "the plant's DDS source timestamp, ns since the UNIX epoch"},
+    "receipt_wall_ns": {"type": "integer", "description": "the monitor's DDS reception timestamp"},
+    "sent_wall_ns": {"type": "integer", "description": "when the monitor handed the sample to the stream"}
+  },
+  "required": ["topic", "seq", "sim_time_ns", "source_wall_ns", "receipt_wall_ns", "sent_wall_ns"]
+})";
+/// One TruthState in this many is probed (by header.seq: whatever its place in a drained batch).
+inline constexpr std::uint32_t kProbeEverySeq = 64;
 
 /// The scenario file's bytes, for the recording's attachment ("" when unreadable).
 std::string file_text(const std::string& path) {
@@ -242,6 +301,7 @@ int run_monitor_node(const dds::ServiceOptions& opts) {
   truth->observe = [&trajectory](const msg::TruthState& s) {
     trajectory.add(s.header().sim_time_ns(), vec_from_array(s.r_I_m()), vec_from_array(s.v_I_mps()));
   };
+  TypedChannel<msg::TruthState>& truth_channel = *truth;
   data.push_back(std::move(truth));
   data.push_back(std::make_unique<TypedChannel<msg::ImuSample>>(participant, rprof, nullptr, mcap, msg::idl::k_sensors,
                                                                 true, tap));
@@ -251,8 +311,10 @@ int run_monitor_node(const dds::ServiceOptions& opts) {
                                                                         msg::idl::k_sensors, true, tap));
   data.push_back(std::make_unique<TypedChannel<msg::ThrustCommand>>(participant, rprof, nullptr, mcap,
                                                                     msg::idl::k_guidance, true, tap));
-  data.push_back(std::make_unique<TypedChannel<msg::NavState>>(participant, rprof, nullptr, mcap, msg::idl::k_guidance,
-                                                               true, tap));
+  auto nav =
+      std::make_unique<TypedChannel<msg::NavState>>(participant, rprof, nullptr, mcap, msg::idl::k_guidance, true, tap);
+  TypedChannel<msg::NavState>& nav_channel = *nav;
+  data.push_back(std::move(nav));
   auto status = std::make_unique<TypedChannel<msg::GuidanceStatus>>(participant, rprof, nullptr, mcap,
                                                                     msg::idl::k_guidance, true, tap);
   TypedChannel<msg::GuidanceStatus>& status_channel = *status;
@@ -270,6 +332,10 @@ int run_monitor_node(const dds::ServiceOptions& opts) {
   // (they carry wall-clock rates and latencies).
   TypedChannel<msg::CanBridgeStats> can_stats(participant, "lunar_realtime_reader", nullptr, mcap, msg::idl::k_hil,
                                               false, tap);
+  // The monitor's own channels: the reference trajectory (recorded, so a replay shows it) and the
+  // stream's latency probe (live only: wall times mean nothing in a replay).
+  JsonChannel reference_channel(mcap, tap, kReferenceTopic, kReferenceSchemaName, kReferenceSchema, true);
+  JsonChannel probe_channel(mcap, tap, kProbeTopic, kProbeSchemaName, kProbeSchema, false);
   dds::HeartbeatPublisher heartbeat(participant, "monitor", &waker);
 
   // The live stream: every recorded topic to Foxglove WebSocket clients, and operator commands
@@ -349,9 +415,101 @@ int run_monitor_node(const dds::ServiceOptions& opts) {
       }
     }
   };
+  // The latency probe: one TruthState in kProbeEverySeq, right after it went to the stream.
+  truth_channel.on_live = [&](const msg::TruthState& s, std::int64_t source_ns, std::int64_t receipt_ns) {
+    if (s.header().seq() % kProbeEverySeq != 0) {
+      return;
+    }
+    const nlohmann::json j = {{"topic", dds::TopicTraits<msg::TruthState>::kName},
+                              {"seq", s.header().seq()},
+                              {"sim_time_ns", s.header().sim_time_ns()},
+                              {"source_wall_ns", source_ns},
+                              {"receipt_wall_ns", receipt_ns},
+                              {"sent_wall_ns", unix_ns()}};
+    probe_channel.live(static_cast<std::uint64_t>(std::max<std::int64_t>(0, s.header().sim_time_ns())), j.dump());
+  };
+
+  // The reference trajectory: the gravity turn from the navigated state where guidance enters
+  // BRAKING (and again after a retarget in it), at the thrust/mass guidance commands there.
+  const MoonModel moon(sc.moon);
+  std::map<std::int64_t, std::pair<Vec3, Vec3>> nav_by_t;  // the last NavStates, by sim time
+  nav_channel.observe = [&](const msg::NavState& n) {
+    if (n.initialised()) {
+      nav_by_t[n.header().sim_time_ns()] = {vec_from_array(n.r_I_m()), vec_from_array(n.v_I_mps())};
+      if (nav_by_t.size() > 256) {
+        nav_by_t.erase(nav_by_t.begin());
+      }
+    }
+  };
+  std::string reference_text;  // the newest, sent again every second for clients that came later
+  std::uint64_t reference_log_ns = 0;
+  std::string reference_reason;  // set while a reference is due
+  int reference_attempts = 0;
+  std::optional<msg::GuidancePhase> last_phase;
+  double reference_site_lat = 0.0;
+  double reference_site_lon = 0.0;
+  const auto plan_reference = [&](const msg::GuidanceStatus& st) {
+    const std::int64_t t = st.header().sim_time_ns();
+    auto it = nav_by_t.upper_bound(t);  // the newest NavState at or before the status
+    if (it == nav_by_t.begin()) {
+      return;  // none yet: the next cycle
+    }
+    --it;
+    const ReferenceStart start{t, it->second.first, it->second.second, st.thrust_to_mass_mps2()};
+    const ReferenceTrajectory ref = solve_reference(moon, start);
+    // The first cycles of the phase may not command the turn's thrust yet: a few more tries.
+    if (!ref.ok && ++reference_attempts < 20) {
+      return;
+    }
+    reference_text = reference_json(ref, reference_reason);
+    reference_log_ns = static_cast<std::uint64_t>(std::max<std::int64_t>(0, t));
+    reference_channel.record(mcap, reference_log_ns, unix_ns(), reference_text);
+    if (ref.ok) {
+      spdlog::info(
+          "reference trajectory ({}): gravity turn at N = {:.3f} m/s^2 from {:.0f} m, {:.1f} m/s, alpha "
+          "{:.2f} deg: {} points over {:.1f} s",
+          reference_reason, start.N_mps2, ref.y0_m, ref.u0_mps, ref.alpha0_deg, ref.points.size(),
+          ref.points.back().t_s);
+    } else {
+      spdlog::warn("no reference trajectory ({}): {}", reference_reason, ref.error);
+    }
+    reference_reason.clear();
+  };
+
   // What guidance refused, said to every client (the console shows it).
   std::uint32_t rejected_commands = 0;
+  // What guidance went through, for the run's verdict beyond the touchdown (a campaign's "no
+  // safe-mode entry"): every GuidanceStatus is seen here, not only the bench's 10 Hz copy.
+  std::uint64_t safe_mode_entries = 0;
+  bool in_safe_mode = false;
+  std::vector<std::pair<std::int64_t, int>> phases_seen;  // (sim time, phase) at each change
   status_channel.observe = [&](const msg::GuidanceStatus& st) {
+    if (st.safe_mode() && !in_safe_mode) {
+      ++safe_mode_entries;
+    }
+    in_safe_mode = st.safe_mode();
+    if (phases_seen.empty() || phases_seen.back().second != static_cast<int>(st.phase())) {
+      phases_seen.emplace_back(st.header().sim_time_ns(), static_cast<int>(st.phase()));
+    }
+    if (st.phase() == msg::PHASE_BRAKING) {
+      const double t_s = static_cast<double>(st.header().sim_time_ns()) * 1e-9;
+      if (last_phase != msg::PHASE_BRAKING) {
+        reference_reason = fmt::format("BRAKING entry at t = {:.2f} s", t_s);
+      } else if (st.site_lat_deg() != reference_site_lat || st.site_lon_deg() != reference_site_lon) {
+        reference_reason =
+            fmt::format("retarget to ({:.4f}, {:.4f}) deg at t = {:.2f} s", st.site_lat_deg(), st.site_lon_deg(), t_s);
+      }
+      if (last_phase != msg::PHASE_BRAKING || st.site_lat_deg() != reference_site_lat ||
+          st.site_lon_deg() != reference_site_lon) {
+        reference_attempts = 0;
+        reference_site_lat = st.site_lat_deg();
+        reference_site_lon = st.site_lon_deg();
+      }
+      if (!reference_reason.empty()) {
+        plan_reference(st);
+      }
+    }
+    last_phase = st.phase();
     if (st.rejected_commands() > rejected_commands && live_server) {
       live_server->broadcast_status(live::StatusLevel::kError,
                                     "guidance refused an operator command at t = " +
@@ -404,6 +562,7 @@ int run_monitor_node(const dds::ServiceOptions& opts) {
     }
   };
   std::int64_t last_flush = wall_ns();
+  std::int64_t last_reference_live = wall_ns();
   while (!shutdown.requested() && !stop) {
     waker.wait_for([&] { return shutdown.requested(); }, 50ms);
     drain_all();
@@ -411,6 +570,10 @@ int run_monitor_node(const dds::ServiceOptions& opts) {
     if (live_server) {
       live_server->set_time(tap.sim_time_ns);
       send_operator_commands();
+      if (!reference_text.empty() && wall_ns() - last_reference_live > 1'000'000'000) {
+        reference_channel.live(reference_log_ns, reference_text);
+        last_reference_live = wall_ns();
+      }
     }
     std::string m;
     for (const auto& c : data) {
@@ -488,6 +651,16 @@ int run_monitor_node(const dds::ServiceOptions& opts) {
   j["gaps"] = tracker.total_gaps();
   j["mode"] = opts.realtime ? "realtime" : "lockstep";
   j["stale_heartbeat_events"] = stale_events;
+  {
+    static constexpr const char* kPhaseNames[] = {"COAST",     "IGNITION_WAIT", "BRAKING", "TERMINAL",
+                                                  "TOUCHDOWN", "ABORT",         "FAULT"};
+    nlohmann::json phases = nlohmann::json::array();
+    for (const auto& [t, ph] : phases_seen) {
+      phases.push_back({{"sim_time_s", static_cast<double>(t) * 1e-9},
+                        {"phase", ph >= 0 && ph < 7 ? kPhaseNames[ph] : std::to_string(ph)}});
+    }
+    j["guidance"] = {{"safe_mode_entries", safe_mode_entries}, {"phases", phases}};
+  }
   j["recorded_messages"] = mcap.messages_written();
   j["recording"] = {{"chunks", mcap.stats().chunks},
                     {"uncompressed_bytes", mcap.stats().uncompressed_bytes},

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "lunar/common/applied.hpp"
 #include "lunar/common/constants.hpp"
 #include "lunar/common/errors.hpp"
 #include "lunar/common/time.hpp"
@@ -40,6 +41,7 @@ void PlantCore::reset(std::int64_t t0_ns) {
   w_I_.setZero();
   omega_I_.setZero();
   propellant_exhausted_ = false;
+  initial_ = truth_;
 }
 
 Command PlantCore::sanitize(const Command& cmd) {
@@ -307,6 +309,23 @@ void PlantCore::finish_without_contact(EndReason reason) {
   td.time_s = ns_to_s(truth_.t_ns);
   td.altitude_m = truth_.altitude_m;
   end_ = td;
+}
+
+std::map<std::string, double> PlantCore::applied_values() const {
+  std::map<std::string, double> applied;
+  for (const auto& [k, v] : scenario_values(cfg_.scenario)) {
+    if (k.rfind("vehicle.", 0) == 0 || k.rfind("start.", 0) == 0 || k.rfind("orbit.", 0) == 0 ||
+        k.rfind("moon.", 0) == 0) {
+      applied[k] = v;
+    }
+  }
+  applied["vehicle.propellant_kg"] = initial_.propellant_kg;
+  applied["vehicle.dry_mass_kg"] = initial_.mass_kg - initial_.propellant_kg;
+  if (cfg_.scenario.start.given) {
+    applied["start.altitude_m"] = initial_.altitude_m;
+    applied["start.speed_mps"] = initial_.v_I_mps.norm();
+  }
+  return applied;
 }
 
 }  // namespace lunar::plant

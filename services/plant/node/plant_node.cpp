@@ -5,10 +5,12 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <thread>
 
+#include "lunar/common/applied.hpp"
 #include "lunar/common/duration_stats.hpp"
 #include "lunar/common/errors.hpp"
 #include "lunar/common/schedule.hpp"
@@ -121,6 +123,10 @@ int run_plant_node(const dds::ServiceOptions& opts) {
   const Scenario sc = load_scenario(opts.scenario_file);
   PlantCore core(Config{sc});
   const Schedule sched(sc.rates);
+  // What the plant flies, read back from its core (a campaign checks each parameter it set).
+  if (const std::string e = write_applied(opts.out_dir, "plant", core.applied_values()); !e.empty()) {
+    spdlog::warn("applied parameters not written: {}", e);
+  }
 
   dds::Waker waker;
   dds::ShutdownSignal shutdown(&waker);

@@ -5,8 +5,10 @@
 // the browser starts first, beside the bench, so the page opens before the ignition. Checks, in
 // order: the page connects; its plots get
 // points and redraw; the phase changes from COAST to BRAKING (the short scenario's ignition, at
-// 20 s in the test); abort asks for confirmation, "no" sends nothing, "yes" sends it and the reply says
-// accepted; guidance's phase becomes ABORT; no error on the page. Saves a screenshot at the end.
+// 20 s in the test); the reference trajectory planned at BRAKING entry is drawn, starting within 2 km
+// of the flown path; abort asks for confirmation, "no" sends nothing, "yes" sends it and the reply
+// says accepted; guidance's phase becomes ABORT; the stream's latency (plant -> page) was measured
+// from the monitor's probes; no error on the page. Saves a screenshot at the end.
 "use strict";
 const fs = require("fs");
 const { chromium } = require("playwright-core");
@@ -78,6 +80,12 @@ async function main(urlFile, screenshot, outFile) {
       null, { timeout: 60000 }).catch(() => fail(`no COAST → BRAKING in the page's messages (phase at the ` +
         `connection: ${out.phases[0]}; the page must open before the ignition)`));
     out.phases.push(await phaseNow());
+    // The reference trajectory, planned by the monitor at BRAKING entry, is drawn from where the
+    // flown path entered BRAKING.
+    await page.waitForFunction(() => (window.lunarConsole.reference?.points ?? 0) > 20, null, { timeout: 20000 })
+      .catch(async () => fail(`no reference trajectory drawn: ${JSON.stringify(await page.evaluate(() => window.lunarConsole.reference))}`));
+    out.reference = await page.evaluate(() => ({ ...window.lunarConsole.reference }));
+    if (!out.reference.ok || !(out.reference.startToTruthKm < 2)) fail(`reference trajectory: ${JSON.stringify(out.reference)}`);
     // the plots go on growing (polled: the phase may change within a tick of the first look)
     await page.waitForFunction((n) => window.lunarConsole.points["plot-alt-downrange"] > n,
       first["plot-alt-downrange"], { timeout: 20000 }).catch(async () => {
@@ -107,6 +115,12 @@ async function main(urlFile, screenshot, outFile) {
     await page.waitForTimeout(1000); // a second of the abort in the plots
     out.counts = await page.evaluate(() => ({ ...window.lunarConsole.counts }));
     out.points = await page.evaluate(() => ({ ...window.lunarConsole.points }));
+    // The stream's latency, plant -> this page, from the monitor's probes.
+    out.latency = await page.evaluate(() => ({ total: window.lunarConsole.latency, parts: window.lunarConsole.latencyParts }));
+    const lt = out.latency.total;
+    if (!lt || !(lt.n > 0) || !(lt.p50 > 0) || !Number.isFinite(lt.max) || !(out.latency.parts.dds.p50 >= 0)) {
+      fail(`no latency measured from the probes: ${JSON.stringify(out.latency)}`);
+    }
     out.messages = (await page.textContent("#messages")).slice(0, 2000);
     await page.screenshot({ path: screenshot });
     const foreign = out.requests.filter((u) => !/^(http|ws):\/\/127\.0\.0\.1:\d+\//.test(u) && !u.startsWith("data:"));
@@ -123,7 +137,8 @@ async function main(urlFile, screenshot, outFile) {
     const errs = out.errors.length ? ` | errors on the page: ${out.errors.slice(0, 5).join(" | ")}` : "";
     die(`${failed}${errs} | page messages: ${(out.messages || "").slice(0, 600)}`);
   }
-  console.log(JSON.stringify({ phases: out.phases, commandStatus: out.commandStatus, points: out.points }));
+  console.log(JSON.stringify({ phases: out.phases, commandStatus: out.commandStatus, points: out.points,
+    reference: out.reference, latency: out.latency }));
 }
 
 const [urlFile, screenshot, outFile] = process.argv.slice(2);

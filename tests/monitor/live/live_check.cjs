@@ -45,6 +45,19 @@ function canonical(v) {
   });
 }
 
+/// The decoder of a channel: CDR against its IDL (omgidl), or JSON (the monitor's own channels,
+/// with a JSON Schema); anything else is a failure.
+function readerFor(topic, encoding, schemaEncoding, schemaName, schemaText) {
+  if (encoding === "cdr" && schemaEncoding === "omgidl") return new MessageReader(schemaName, parseIDL(schemaText));
+  if (encoding === "json" && schemaEncoding === "jsonschema") {
+    const schema = JSON.parse(schemaText);
+    if (schema.title !== schemaName || schema.type !== "object") die(`channel ${topic}: JSON Schema ${schemaText.slice(0, 200)}`);
+    const text = new TextDecoder();
+    return { readMessage: (data) => JSON.parse(text.decode(data)) };
+  }
+  die(`channel ${topic}: ${encoding}/${schemaEncoding}`);
+}
+
 function connect(url) {
   return new FoxgloveClient({ ws: new WebSocket(url, [FoxgloveClient.SUPPORTED_SUBPROTOCOL]) });
 }
@@ -72,7 +85,7 @@ function command(client, statuses, body) {
 async function watch(url, token, outFile, abortAtS) {
   const out = {
     serverInfo: null, channels: [], perTopic: {}, messages: [], statuses: [], timeFrames: 0, lastTimeNs: "0",
-    refusals: {}, abortSentAtNs: null, abortAccepted: null, abortPhaseAtNs: null, phases: [],
+    refusals: {}, abortSentAtNs: null, abortAccepted: null, abortPhaseAtNs: null, phases: [], probes: [],
   };
   const client = connect(url);
   const readers = new Map(); // channel id -> {topic, reader}
@@ -86,8 +99,7 @@ async function watch(url, token, outFile, abortAtS) {
   client.on("status", (s) => out.statuses.push(s));
   client.on("advertise", (channels) => {
     for (const c of channels) {
-      if (c.encoding !== "cdr" || c.schemaEncoding !== "omgidl") die(`channel ${c.topic}: ${c.encoding}/${c.schemaEncoding}`);
-      const reader = new MessageReader(c.schemaName, parseIDL(c.schema));
+      const reader = readerFor(c.topic, c.encoding, c.schemaEncoding, c.schemaName, c.schema);
       readers.set(c.id, { topic: c.topic, reader });
       out.channels.push({ id: c.id, topic: c.topic, schemaName: c.schemaName });
       bySub.set(client.subscribe(c.id), c.id);
@@ -113,6 +125,7 @@ async function watch(url, token, outFile, abortAtS) {
     if (DATA_TOPICS.includes(ch.topic)) {
       out.messages.push([ch.topic, timestamp.toString(), canonical(value)]);
     }
+    if (ch.topic === "lunar/monitor/StreamProbe" && out.probes.length < 1000) out.probes.push([timestamp.toString(), value]);
     if (ch.topic === "lunar/GuidanceStatus" && value.phase !== lastPhase) {
       lastPhase = value.phase;
       out.phases.push([timestamp.toString(), value.phase]);
@@ -166,7 +179,10 @@ async function compare(outFile, mcapFile) {
   const readers = new Map();
   for (const [id, c] of r.channelsById) {
     const s = r.schemasById.get(c.schemaId);
-    readers.set(id, { topic: c.topic, reader: new MessageReader(s.name, parseIDL(new TextDecoder().decode(s.data))) });
+    readers.set(id, {
+      topic: c.topic,
+      reader: readerFor(c.topic, c.messageEncoding, s.encoding, s.name, new TextDecoder().decode(s.data)),
+    });
   }
   // The recording's data messages, as the live client saw them: topic, log time, values.
   const recorded = new Map(); // topic -> [[logTime, canonical], ...] in log-time order
@@ -218,7 +234,7 @@ async function count(url, outFile, slow) {
   client.on("status", (s) => out.statuses.push(s));
   client.on("advertise", (channels) => {
     for (const c of channels) {
-      readers.set(c.id, { topic: c.topic, reader: new MessageReader(c.schemaName, parseIDL(c.schema)) });
+      readers.set(c.id, { topic: c.topic, reader: readerFor(c.topic, c.encoding, c.schemaEncoding, c.schemaName, c.schema) });
       bySub.set(client.subscribe(c.id), c.id);
     }
     if (slow) {

@@ -29,8 +29,8 @@ inline std::string fmt_number(double v) {
 /// Reads one YAML mapping, checking every field's type and range, and rejecting unknown keys.
 class Section {
  public:
-  Section(YAML::Node node, std::string file, std::string path)
-      : node_(std::move(node)), file_(std::move(file)), path_(std::move(path)) {
+  Section(const YAML::Node& node, std::string file, std::string path)
+      : node_(node), file_(std::move(file)), path_(std::move(path)) {
     if (node_ && !node_.IsNull() && !node_.IsMap()) {
       fail(path_.empty() ? "(top level)" : path_, "<not a mapping>", "must be a mapping of fields");
     }
@@ -109,7 +109,7 @@ class Section {
     if (!n.IsScalar()) {
       fail(field(key), "<not a scalar>", "must be a string");
     }
-    const std::string v = n.Scalar();
+    const std::string& v = n.Scalar();
     if (!allowed.empty() && allowed.count(v) == 0) {
       std::string list;
       for (const auto& a : allowed) {

@@ -16,6 +16,7 @@ import { MessageReader } from "@foxglove/omgidl-serialization";
 import { $, el, setText, setClass, num, KvTable, MessageLog } from "./dom.js";
 import { Series } from "./series.js";
 import { LivePlot } from "./plots.js";
+import { Window, extent, referenceInPlot, withOverlay } from "./overlay.js";
 import { View3D } from "./view3d.js";
 import { DEG, angleBetween, dot, norm, relativeVelocity, rotate, sub as vsub, surfacePoint } from "./vec.js";
 
@@ -38,6 +39,9 @@ const TOPICS = {
   bench: "lunar/BenchControl",
   heartbeat: "lunar/Heartbeat",
   can: "lunar/CanBridgeStats",
+  // the monitor's own, in JSON
+  reference: "lunar/monitor/ReferenceTrajectory",
+  probe: "lunar/monitor/StreamProbe",
 };
 
 // Names when the schema does not give them (the schema's enums are used when it does).
@@ -71,6 +75,13 @@ const pub = {
   redraws: 0,
   connection: "connecting",
   decodeErrors: {},
+  // the reference trajectory drawn: {reason, ok, error, points}
+  reference: null,
+  // the stream's latency from the plant's writing of a TruthState to this page [ms]: {n, p50,
+  // p99, max}, and its parts: to the monitor's receipt (DDS), and the monitor's own share
+  latency: null,
+  latencyParts: null,
+  probesUnmatched: 0,
 };
 window.lunarConsole = pub;
 
@@ -100,6 +111,7 @@ const ui = {
   verdict: $("#verdict"),
   limits: $("#limits"),
   healthRows: $("#health-rows"),
+  latency: $("#stream-latency"),
   can: $("#can-stats"),
   navPairs: $("#nav-pairs"),
   guidance: $("#guidance"),
@@ -173,11 +185,21 @@ const pitchSeries = new Series(2, { interval: DECIMATE_S, cap: CAP }); // t, alp
 const thrustSeries = new Series(3, { interval: DECIMATE_S, cap: CAP }); // t, throttle, direction [deg]
 const navSeries = new Series(3, { interval: DECIMATE_S, cap: CAP }); // t, |dr| [m], |dv| [m/s]
 
+// The reference trajectory (the monitor's gravity turn from BRAKING entry) in the plot's
+// coordinates, placed once r0 is known; version bumps when it changes.
+const reference = { msg: null, key: "", x: [], y: [], version: 0, placed: false };
+
 const plots = {
   altDownrange: new LivePlot($("#plot-alt-downrange"), {
     xLabel: "downrange [km]",
-    xRange: () => [truthSeries.xmin, truthSeries.xmax],
-    series: [{ label: "altitude [km]", digits: 3 }],
+    xRange: () => {
+      const [lo, hi] = extent([truthSeries.xmin, truthSeries.xmax], reference.x);
+      return [lo, hi];
+    },
+    series: [
+      { label: "altitude [km]", digits: 3 },
+      { label: "reference [km]", digits: 3, dash: [6, 4], spanGaps: true },
+    ],
     scales: { km: { label: "altitude [km]" } },
     xDigits: 2,
   }),
@@ -294,6 +316,14 @@ const latest = {
 };
 let r0 = null; // first truth position seen: downrange reference
 
+
+// The latency probe: the page's arrival time of each TruthState, by sim time, for the probes
+const truthArrivalMs = new Map();
+const latencyTotal = new Window(2000); // plant's writing -> this page [ms]
+const latencyDds = new Window(2000); // plant's writing -> the monitor's receipt [ms]
+const latencyMonitor = new Window(2000); // the monitor's receipt -> this page [ms]
+const wallMs = () => performance.timeOrigin + performance.now();
+
 // truth samples by sim time, kept briefly, to pair with NavState (decoded on demand)
 const truthRaw = new Map();
 const pendingNav = new Map(); // nav samples waiting for their truth sample
@@ -311,6 +341,8 @@ let guidanceMsgLogBudget = { t: 0, n: 0 };
 // Handlers (run for every message: keep them cheap)
 
 function onTruth(sub, ts, data) {
+  truthArrivalMs.set(ts, wallMs());
+  if (truthArrivalMs.size > 4096) truthArrivalMs.delete(truthArrivalMs.keys().next().value);
   truthRaw.set(ts, data);
   if (truthRaw.size > 1024) truthRaw.delete(truthRaw.keys().next().value);
   latest.truthRaw = { ts, data };
@@ -479,7 +511,64 @@ function onBench(sub, ts, data) {
   log.add(text, "cmd", ts / 1e9);
 }
 
+/** The reference trajectory: each new one (BRAKING entry, a retarget) replaces the last. */
+function onReference(sub, ts, data) {
+  const m = decode(sub, data);
+  if (!m || typeof m !== "object") return;
+  const key = `${m.t0_ns}|${m.reason}`;
+  if (key === reference.key) return; // the monitor sends it again every second
+  reference.key = key;
+  reference.msg = m;
+  reference.placed = false;
+  reference.x = [];
+  reference.y = [];
+  reference.version++;
+  const n = Array.isArray(m.r_I_m) ? m.r_I_m.length : 0;
+  pub.reference = { reason: String(m.reason ?? ""), ok: m.ok === true, error: m.error ?? null, points: 0, received: n };
+  if (m.ok === true) {
+    log.add(`reference trajectory: gravity turn at N = ${num(m.N_mps2, 3)} m/s² (${m.reason}), ${n} points`, "info", ts / 1e9);
+  } else {
+    log.add(`no reference trajectory (${m.reason}): ${m.error ?? "?"}`, "warn", ts / 1e9);
+  }
+}
+
+/** Places the reference in the plot's coordinates once the first truth position is known. */
+function placeReference() {
+  if (reference.placed || !reference.msg || reference.msg.ok !== true || !r0) return;
+  const { x, y } = referenceInPlot(reference.msg, r0, run.R);
+  reference.x = x;
+  reference.y = y;
+  reference.placed = true;
+  reference.version++;
+  pub.reference.points = x.length;
+  // how far its start lies from the flown path as plotted [km] (the rows are 0.25 s apart)
+  const [tx, ty] = truthSeries.cols;
+  let gap = Infinity;
+  for (let i = 0; i < tx.length; i++) {
+    if (tx[i] != null && ty[i] != null) gap = Math.min(gap, Math.hypot(tx[i] - x[0], ty[i] - y[0]));
+  }
+  pub.reference.startToTruthKm = Number.isFinite(gap) ? gap : null;
+}
+
+/** A probe: the wall times of one TruthState the page got just before it. */
+function onProbe(sub, ts, data) {
+  const m = decode(sub, data);
+  if (!m || typeof m !== "object") return;
+  const arrived = truthArrivalMs.get(Number(m.sim_time_ns));
+  if (arrived == null) {
+    pub.probesUnmatched++; // its TruthState was thinned away, or came before the page did
+    return;
+  }
+  const src = Number(m.source_wall_ns) / 1e6;
+  const rx = Number(m.receipt_wall_ns) / 1e6;
+  if (src > 0) latencyTotal.add(arrived - src);
+  if (src > 0 && rx > 0) latencyDds.add(rx - src);
+  if (rx > 0) latencyMonitor.add(arrived - rx);
+}
+
 const HANDLERS = {
+  [TOPICS.reference]: onReference,
+  [TOPICS.probe]: onProbe,
   [TOPICS.truth]: onTruth,
   [TOPICS.thrust]: onThrust,
   [TOPICS.nav]: onNav,
@@ -650,7 +739,25 @@ function showGuidance() {
   ]);
 }
 
+function showLatency() {
+  if (latencyTotal.count === 0) {
+    setText(ui.latency, pub.probesUnmatched > 0 ? `stream latency: ${pub.probesUnmatched} probes unmatched` : "stream latency: no probe yet (a live run sends them; a replay does not)");
+    return;
+  }
+  const t = latencyTotal.summary();
+  const d = latencyDds.summary();
+  const m = latencyMonitor.summary();
+  pub.latency = t;
+  pub.latencyParts = { dds: d, monitorToPage: m, probes: latencyTotal.count };
+  setText(
+    ui.latency,
+    `stream latency, plant → this page: p50 ${num(t.p50, 1)} ms, p99 ${num(t.p99, 1)} ms, max ${num(t.max, 1)} ms ` +
+      `(last ${t.n} of ${latencyTotal.count} probes; DDS to the monitor p50 ${num(d.p50, 2)} ms, monitor → page p50 ${num(m.p50, 1)} ms)`,
+  );
+}
+
 function showHealth() {
+  showLatency();
   const nowMs = Date.now();
   const names = [...heartbeats.keys()].sort();
   const body = ui.healthRows;
@@ -788,7 +895,12 @@ function tick() {
       redrawn = true;
     };
     const tc = truthSeries.cols;
-    redraw(plots.altDownrange, "plot-alt-downrange", truthSeries, [tc[0], tc[1]]);
+    placeReference();
+    const altStamp = `${truthSeries.stamp}/${reference.version}`;
+    if (plots.altDownrange.drawnStamp !== altStamp) {
+      redraw(plots.altDownrange, "plot-alt-downrange", { stamp: altStamp }, withOverlay(tc[0], tc[1], reference.x, reference.y));
+    }
+    pub.points["plot-alt-downrange"] = tc[0].length; // the truth's rows (the reference: pub.reference)
     redraw(plots.speed, "plot-speed", truthSeries, [tc[2], tc[3], tc[4], tc[5]]);
     redraw(plots.pitch, "plot-pitch", pitchSeries, pitchSeries.cols);
     redraw(plots.throttle, "plot-throttle", thrustSeries, thrustSeries.cols);
@@ -891,18 +1003,23 @@ function connect() {
   client.on("advertise", (channels) => {
     for (const ch of channels) {
       if (!Object.prototype.hasOwnProperty.call(HANDLERS, ch.topic) || channelSubs.has(ch.id)) continue;
-      if (ch.encoding !== "cdr") {
+      let reader;
+      if (ch.encoding === "json") {
+        const text = new TextDecoder();
+        reader = { readMessage: (data) => JSON.parse(text.decode(data)) };
+      } else if (ch.encoding !== "cdr") {
         log.add(`${ch.topic}: encoding ${ch.encoding} not supported`, "warn");
         continue;
       }
-      let reader;
-      try {
-        const defs = parseIDL(ch.schema);
-        Object.assign(enums, enumsOf(defs));
-        reader = new MessageReader(ch.schemaName, defs);
-      } catch (e) {
-        log.add(`${ch.topic}: cannot use its schema ${ch.schemaName}: ${e && e.message ? e.message : e}`, "error");
-        continue;
+      if (!reader) {
+        try {
+          const defs = parseIDL(ch.schema);
+          Object.assign(enums, enumsOf(defs));
+          reader = new MessageReader(ch.schemaName, defs);
+        } catch (e) {
+          log.add(`${ch.topic}: cannot use its schema ${ch.schemaName}: ${e && e.message ? e.message : e}`, "error");
+          continue;
+        }
       }
       try {
         const id = client.subscribe(ch.id);

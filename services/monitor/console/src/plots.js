@@ -114,7 +114,8 @@ function axis(label, incrs, { scale = "x", side, grid = true } = {}) {
  * @param {HTMLElement} el container (its size is followed)
  * @param {object} o
  * @param {string} o.xLabel  x axis label with unit
- * @param {{label: string, scale?: string, digits?: number, color?: string}[]} o.series y series
+ * @param {{label: string, scale?: string, digits?: number, color?: string, dash?: number[], spanGaps?: boolean}[]} o.series
+ *   y series (dash: a dashed line; spanGaps: drawn across the rows where it has no value)
  * @param {{[scale: string]: {label: string, range?: [number, number], side?: number}}} o.scales y scales
  * @param {(() => [number, number]) | null} [o.xRange] x range (for an x that is not sorted)
  * @param {number} [o.xDigits]
@@ -158,7 +159,8 @@ export class LivePlot {
             stroke: s.color ?? COLORS[i % COLORS.length],
             width: 1.5,
             points: { show: false },
-            spanGaps: false,
+            spanGaps: s.spanGaps ?? false,
+            ...(s.dash ? { dash: s.dash } : {}),
             value: legendValue(incrs, scale, s.digits ?? 2),
           };
         }),

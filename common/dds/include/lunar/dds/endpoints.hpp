@@ -117,8 +117,10 @@ class Reader : private eprosima::fastdds::dds::DataReaderListener {
   Reader& operator=(const Reader&) = delete;
 
   /// Moves every queued sample into out (appending); returns how many. With stamp_receipts(),
-  /// receipt_ns (when given) gets each one's wall time of receipt, in the same order.
-  std::size_t take_all(std::vector<T>& out, std::vector<std::int64_t>* receipt_ns = nullptr) {
+  /// receipt_ns (when given) gets each one's wall time of receipt, and source_ns the writer's
+  /// wall time of writing, in the same order.
+  std::size_t take_all(std::vector<T>& out, std::vector<std::int64_t>* receipt_ns = nullptr,
+                       std::vector<std::int64_t>* source_ns = nullptr) {
     std::lock_guard<std::mutex> lock(mutex_);
     const std::size_t n = queue_.size();
     for (auto& s : queue_) {
@@ -128,12 +130,17 @@ class Reader : private eprosima::fastdds::dds::DataReaderListener {
     if (receipt_ns != nullptr) {
       receipt_ns->insert(receipt_ns->end(), receipts_.begin(), receipts_.end());
     }
+    if (source_ns != nullptr) {
+      source_ns->insert(source_ns->end(), sources_.begin(), sources_.end());
+    }
     receipts_.clear();
+    sources_.clear();
     return n;
   }
 
   /// Keeps, from now on, each queued sample's wall time of receipt (ns since the UNIX epoch: the
-  /// DDS reception timestamp, or the system clock when the transport gives none) for take_all.
+  /// DDS reception timestamp, or the system clock when the transport gives none) and of its
+  /// writing (the DDS source timestamp, 0 when there is none) for take_all.
   void stamp_receipts() {
     std::lock_guard<std::mutex> lock(mutex_);
     stamp_ = true;
@@ -149,6 +156,7 @@ class Reader : private eprosima::fastdds::dds::DataReaderListener {
     queue_.pop_front();
     if (!receipts_.empty()) {
       receipts_.pop_front();
+      sources_.pop_front();
     }
     return true;
   }
@@ -215,6 +223,8 @@ class Reader : private eprosima::fastdds::dds::DataReaderListener {
                                           : std::chrono::duration_cast<std::chrono::nanoseconds>(
                                                 std::chrono::system_clock::now().time_since_epoch())
                                                 .count());
+            const std::int64_t src_ns = info.source_timestamp.to_ns();
+            sources_.push_back(src_ns > 0 ? src_ns : 0);
           }
         }
       }
@@ -238,6 +248,7 @@ class Reader : private eprosima::fastdds::dds::DataReaderListener {
   std::mutex mutex_;
   std::deque<T> queue_;
   std::deque<std::int64_t> receipts_;  ///< with stamp_: each queued sample's receipt [ns]
+  std::deque<std::int64_t> sources_;   ///< with stamp_: each queued sample's source timestamp [ns]
   bool stamp_ = false;
   std::function<void(T&)> handler_;
   std::atomic<int> matched_{0};

@@ -4,8 +4,10 @@
 /// the distributed run reaches the same end state.
 
 #include <cstdint>
+#include <map>
 #include <optional>
 #include <ostream>
+#include <string>
 
 #include "lunar/common/outcome.hpp"
 #include "lunar/common/scenario.hpp"
@@ -21,6 +23,10 @@ struct InprocessResult {
   std::optional<Touchdown> touchdown;
   plant::Truth final_truth;
   bool guidance_aborted = false;  ///< the flight computer's status reported the abort phase
+  /// Times the flight computer entered safe mode (its status's flag rising).
+  std::uint64_t safe_mode_entries = 0;
+  /// What each core applied of its configuration (plant, imu, guidance: OUT/applied/*.json).
+  std::map<std::string, std::map<std::string, double>> applied;
 };
 
 /// Observer of the flight computer's calls in an in-process run (benchmarks time them, tests

@@ -41,6 +41,9 @@ struct RunSummary {
   /// The flight computer reported its abort phase during the run (GuidanceStatus telemetry, or
   /// the core's status in process): what makes a run without a landing `aborted`.
   bool guidance_aborted = false;
+  /// In process: the times the flight computer entered safe mode (multi-process: the monitor's
+  /// digest.json has them; absent here).
+  std::optional<std::uint64_t> safe_mode_entries;
   std::string out_dir;
 };
 

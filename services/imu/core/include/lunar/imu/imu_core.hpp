@@ -5,6 +5,7 @@
 
 #include <array>
 #include <cstdint>
+#include <map>
 #include <optional>
 #include <random>
 #include <string>
@@ -83,6 +84,10 @@ class ImuCore {
   Outputs step(std::int64_t t_ns, const TruthInput& truth);
 
   std::uint64_t rejected_inputs() const { return rejected_; }
+  /// The configuration it was made with.
+  const Config& config() const { return cfg_; }
+  /// Its sensors' configuration by scenario path (OUT/applied/imu.json).
+  std::map<std::string, double> applied_values() const;
 
  private:
   Config cfg_;

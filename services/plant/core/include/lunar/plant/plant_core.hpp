@@ -8,7 +8,9 @@
 /// Cartesian form instead of (u, alpha, psi, y, x, c).
 
 #include <cstdint>
+#include <map>
 #include <optional>
+#include <string>
 
 #include "lunar/common/geometry.hpp"
 #include "lunar/common/moon.hpp"
@@ -84,6 +86,11 @@ class PlantCore {
   const std::optional<Touchdown>& end() const { return end_; }
   const Counters& counters() const { return counters_; }
   const MoonModel& moon() const { return moon_; }
+  /// The configuration it was made with.
+  const Config& config() const { return cfg_; }
+  /// What it flies, by scenario path (OUT/applied/plant.json): the vehicle, orbit, start and Moon
+  /// of its configuration, with the masses and the start state as its truth has them at t0.
+  std::map<std::string, double> applied_values() const;
 
  private:
   void substep(double h_s, const Vec3& omega_B, double thrust_cmd_N, const Command& cmd);
@@ -98,6 +105,7 @@ class PlantCore {
   Config cfg_;
   MoonModel moon_;
   Truth truth_;
+  Truth initial_;  ///< the truth at the last reset
   Command last_cmd_;
   std::optional<Touchdown> end_;
   Counters counters_;

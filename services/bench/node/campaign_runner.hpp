@@ -1,0 +1,33 @@
+#pragma once
+/// lunar-bench campaign: runs a campaign's benches side by side as OS processes (each a full
+/// `lunar-bench run` in lockstep on a DDS domain of its own slot), watches each with a deadline,
+/// judges them, and writes the reports. See services/bench/README.md, "Campaigns".
+
+#include <string>
+
+namespace lunar::bench {
+
+struct CampaignOptions {
+  std::string campaign_file;
+  std::string out_dir;     ///< default out/campaigns/<name>
+  int jobs = 0;            ///< benches at once (0: as many as the processors)
+  bool resume = false;     ///< skip the runs a result.json says are finished (same scenario)
+  bool inprocess = false;  ///< fly the runs with `lunar-bench run --inprocess` (no DDS)
+  /// With inprocess: fly this many of the runs again on the multi-process bench (the worst and
+  /// others at random), which must give the same touchdowns.
+  int refly = 3;
+  int domain_base = 120;  ///< job slot k flies on domain domain_base + k
+  std::string profiles_file;
+  std::string bin_dir;  ///< where lunar-bench is (default: this executable's folder)
+  bool progress = true;
+  /// Only plan the runs, write their folders and check every scenario and flight configuration.
+  bool dry_run = false;
+  /// Fly only the first N runs of the plan (0: all); the reports cover those.
+  int limit = 0;
+};
+
+/// Returns the exit code: 0 every run passed, 1 one failed or broke, 2 bad input, 130 interrupted
+/// (what was finished is reported).
+int run_campaign(const CampaignOptions& opts);
+
+}  // namespace lunar::bench
