@@ -92,6 +92,11 @@ int main(int argc, char** argv) {
   campaign->add_flag("--quiet", campaign_quiet, "no progress line");
   campaign->add_flag("--dry-run", copts.dry_run, "plan and check every run's scenario, fly none");
   campaign->add_option("--limit", copts.limit, "fly only the first N runs of the plan")->check(CLI::Range(1, 100000));
+  campaign
+      ->add_option("--hang-after-s", copts.hang_after_s,
+                   "a bench still running after S s of wall time is hung: killed, an error (default: its own limit "
+                   "+ 90 s)")
+      ->check(CLI::Range(1.0, 86400.0));
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -9,7 +9,8 @@
 #      the base scenario;
 #   3. one run's scenario.yaml, flown alone by lunar-bench run, gives the identical touchdown;
 #   4. --resume flies nothing again; a bench that crashes (a wrapper that kills itself for one run)
-#      is recorded as an error with its reason, and the campaign goes on;
+#      or hangs (killed after --hang-after-s, nothing of it left) is recorded as an error with its
+#      reason, and the campaign goes on;
 #   5. SIGINT stops the campaign, writes the reports of what finished (exit 130), and --resume
 #      flies the rest;
 #   6. a bad campaign file: exit 2 and one line naming the file, the field, the value and the bound.
@@ -112,7 +113,10 @@ for b in "$BIN"/lunar-*; do ln -sf "$b" "$WORK/crashbin/"; done
 rm "$WORK/crashbin/lunar-bench"
 cat > "$WORK/crashbin/lunar-bench" <<EOF
 #!/usr/bin/env bash
-case "\$2" in */runs/0001/scenario.yaml) echo "about to crash" >&2; kill -SEGV \$\$ ;; esac
+case "\$2" in
+  */crash/runs/0001/scenario.yaml) echo "about to crash" >&2; kill -SEGV \$\$ ;;
+  */hang/runs/0000/scenario.yaml) echo "about to hang" >&2; echo \$\$ > "$WORK/hang.pid"; exec sleep 600 ;;
+esac
 exec "$BIN/lunar-bench" "\$@"
 EOF
 chmod +x "$WORK/crashbin/lunar-bench"
@@ -133,6 +137,19 @@ assert s.errors == 1 and s.tests == 2, (s.errors, s.tests)
 bad = [c for c in s if not c.is_passed][0]
 assert bad.result[0].message.startswith('the bench died of signal 11'), bad.result[0].message
 " "$WORK/crash/junit.xml" || fail "the crashed run in junit.xml"
+
+# a bench that hangs: killed after --hang-after-s, an error, and nothing of it left running
+sed -e 's/^name: crash/name: hang/' "$WORK/crash.yaml" > "$WORK/hang.yaml"
+rc=0
+"$BIN/lunar-bench" campaign "$WORK/hang.yaml" --out "$WORK/hang" --jobs 2 --domain-base "$base" --hang-after-s 8 \
+  --bin-dir "$WORK/crashbin" > "$WORK/hang.out" 2> "$WORK/hang.err" || rc=$?
+cat "$WORK/hang.out"
+[ "$rc" = 1 ] || fail "a campaign with a hung run exited $rc (1 expected)"
+grep -q "^  run 0000 error: hung: no end after 8 s of wall time (--hang-after-s): killed" "$WORK/hang.out" ||
+  fail "the hung run's reason"
+grep -q "^campaign hang: 2 of 2 runs, 1 passed, 0 failed, 1 errors" "$WORK/hang.out" || fail "hang campaign tally"
+hung=$(cat "$WORK/hang.pid")
+! kill -0 "$hung" 2>/dev/null || fail "the hung bench (pid $hung) is still running"
 
 # 5. SIGINT after the first runs: the finished ones are reported, --resume flies the rest
 "$BIN/lunar-bench" campaign "$CAMPAIGN" --out "$WORK/int" --jobs 1 --domain-base "$base" \

@@ -555,7 +555,8 @@ int run_campaign(const CampaignOptions& opts) {
       const Scenario sc = parse_scenario(p.scenario_yaml, (d / "scenario.yaml").string());
       const double bench_limit_s =
           c.run_timeout_s > 0 ? c.run_timeout_s : std::max(120.0, static_cast<double>(sc.duration_ns) * 1e-9 + 60.0);
-      j.deadline_s = bench_limit_s + 30.0 /* discovery */ + 60.0 /* stopping */;
+      j.deadline_s =
+          opts.hang_after_s > 0 ? opts.hang_after_s : bench_limit_s + 30.0 /* discovery */ + 60.0 /* stopping */;
       std::string error;
       j.pid = spawn_group(argv, d / "bench.log", error);
       if (j.pid < 0) {
@@ -584,8 +585,10 @@ int run_campaign(const CampaignOptions& opts) {
       }
       const double age = since_s(j.started);
       if (!j.term_sent && age > j.deadline_s) {
-        j.hint = "hung: no end after " + std::to_string(static_cast<int>(j.deadline_s)) +
-                 " s of wall time (the bench's own limit and its stopping included): killed";
+        j.hint =
+            "hung: no end after " + std::to_string(static_cast<int>(j.deadline_s)) + " s of wall time " +
+            (opts.hang_after_s > 0 ? std::string("(--hang-after-s)") : "(the bench's own limit and its stopping)") +
+            ": killed";
         ::kill(-j.pid, SIGTERM);
         j.term_sent = true;
         j.term_at = Clock::now();

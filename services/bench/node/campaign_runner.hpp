@@ -24,6 +24,9 @@ struct CampaignOptions {
   bool dry_run = false;
   /// Fly only the first N runs of the plan (0: all); the reports cover those.
   int limit = 0;
+  /// A bench still running after this many seconds of wall time is hung: killed, an error (0: the
+  /// bench's own limit for the scenario + 90 s, for its discovery and stopping).
+  double hang_after_s = 0.0;
 };
 
 /// Returns the exit code: 0 every run passed, 1 one failed or broke, 2 bad input, 130 interrupted
