@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <numbers>
 #include <sstream>
 #include <tuple>
@@ -14,6 +15,8 @@
 #include "lunar/common/errors.hpp"
 #include "lunar/common/scenario.hpp"
 #include "lunar/common/yaml_fields.hpp"
+#include "lunar/guidance/config.hpp"
+#include "lunar/guidance/flight_config.hpp"
 
 namespace lunar::bench {
 namespace {
@@ -152,7 +155,17 @@ void check_field_path(const Section& s, const std::string& key, const std::strin
            "configuration");
   }
   if (path.rfind("flight.", 0) == 0) {
-    return;  // checked when the runs' flight configurations are loaded (the runner, before any run)
+    // what the flight computer reports of its configuration (OUT/applied/guidance.json): a field it
+    // does not report could never be checked as applied
+    static const std::map<std::string, double> reported = guidance::flight_values(guidance::Config{});
+    if (reported.count(path) == 0) {
+      std::string list;
+      for (const auto& [k, v] : reported) {
+        list += (list.empty() ? "" : ", ") + k;
+      }
+      s.fail(s.field(key), path, "is not a flight configuration field a campaign may set (" + list + ")");
+    }
+    return;
   }
   const std::string section = path.substr(0, path.find('.'));
   static const char* kSections[] = {"moon", "vehicle", "orbit", "start", "site", "sensors", "handover", "crash"};
@@ -261,7 +274,8 @@ struct Resolver {
     YAML::Emitter out;
     out.SetDoublePrecision(17);
     out << root;
-    std::string text = "# Run " + id + " of campaign " + c.name + " (" + c.file + "), resolved by lunar-bench:\n";
+    std::string text = "# Run " + id + " of campaign " + c.name + " (" +
+                       std::filesystem::weakly_canonical(c.file).string() + "), resolved by lunar-bench:\n";
     text += "# replay it alone with: lunar-bench run THIS_FILE\n";
     if (fault_case != nullptr) {
       text += "#   fault case " + fault_case->name + "\n";
@@ -389,11 +403,12 @@ Campaign parse_campaign(const std::string& yaml_text, const std::string& file, c
       Sweep w;
       w.field = s.text("field", "");
       check_field_path(s, "field", w.field);
-      if (w.field == kPsiField && !(probe_base.base["start"] && probe_base.base["start"]["lat_deg"] &&
-                                    probe_base.base["start"]["lon_deg"] && probe_base.base["site"])) {
+      if (w.field == kPsiField &&
+          !(probe_base.base["start"] && probe_base.base["start"]["lat_deg"] && probe_base.base["start"]["lon_deg"] &&
+            probe_base.base["site"] && probe_base.base["site"]["lat_deg"] && probe_base.base["site"]["lon_deg"])) {
         s.fail(s.field("field"), w.field,
-               "the crossing angle turns the start heading: the base scenario needs start.lat_deg, start.lon_deg and "
-               "a site");
+               "the crossing angle turns the start heading: the base scenario needs start.lat_deg, start.lon_deg, "
+               "site.lat_deg and site.lon_deg");
       }
       s.mark("values");
       const YAML::Node v = list[i]["values"];
@@ -468,6 +483,9 @@ Campaign parse_campaign(const std::string& yaml_text, const std::string& file, c
                  "needed: the base scenario gives no value of " + d.field + " to disperse around");
         }
         d.mean = s.number("mean", nominal.value_or(0.0), -1e12, 1e12);
+        if (!s.optional_number("sigma", 0.0, 1e12, true)) {
+          s.fail(s.field("sigma"), "<missing>", "must be given (> 0)");
+        }
         d.sigma = s.number("sigma", 0.0, 0.0, 1e12, true);
         if (d.kind == Dispersion::Kind::kTruncatedNormal) {
           d.min = s.number("min", d.mean - 3.0 * d.sigma, -1e12, 1e12);
@@ -476,7 +494,7 @@ Campaign parse_campaign(const std::string& yaml_text, const std::string& file, c
             s.fail(s.field("max"), fmt_number(d.max), "must be > min (" + fmt_number(d.min) + ")");
           }
           const double kept = normal_cdf((d.max - d.mean) / d.sigma) - normal_cdf((d.min - d.mean) / d.sigma);
-          if (kept < 1e-3) {
+          if (!(kept >= 1e-3)) {
             s.fail(s.field("min"), fmt_number(d.min) + ".." + fmt_number(d.max),
                    "keeps " + fmt_number(kept) + " of the distribution: must keep at least 0.001");
           }
@@ -754,8 +772,9 @@ void check_applied(const RunPlan& plan, const nlohmann::json& applied, RunResult
       continue;
     }
     const double got = (*values)[field].get<double>();
-    // the value drawn, written with 17 digits and read back: equal, within rounding
-    if (std::fabs(got - value) > 1e-12 * std::max(1.0, std::fabs(value))) {
+    // the value drawn, written with 17 digits and read back: equal within rounding; a value the
+    // service derives back from its state (an altitude |r| - R of the Moon's 1.7e6 m) within 1 um
+    if (std::fabs(got - value) > 1e-12 * std::max(1.0, std::fabs(value)) + 1e-6) {
       std::string why = field;
       why += " = " + number_text(value) + " not applied: " + service + " applied " + number_text(got);
       r.failures.push_back(why);

@@ -259,6 +259,15 @@ nlohmann::json statistics(const Campaign& c, const std::vector<RunResult>& resul
       {"causes", causes}};
 }
 
+/// s as one word of /bin/sh: in single quotes, each ' as '\''.
+std::string shell_quoted(const std::string& s) {
+  std::string q = "'";
+  for (const char ch : s) {
+    q += ch == '\'' ? std::string("'\\''") : std::string(1, ch);
+  }
+  return q + "'";
+}
+
 /// The report's plots, drawn by gnuplot into SVG (none, with a warning, when it fails). The
 /// touchdown plots only when some run touched down; against each swept field the vertical speed
 /// at touchdown, or else the first limit's value (an open-loop sweep's trajectory error).
@@ -305,18 +314,19 @@ std::vector<std::pair<std::string, std::string>> draw_plots(const Campaign& c, c
   g << "set terminal svg size 520,380 dynamic font 'sans,11' background rgb 'white'\n"
        "set datafile missing NaN\nset grid\nset key top right\n"
        "pc(s) = s == 0 ? 0x2e7d32 : (s == 1 ? 0xc62828 : 0xef6c00)\n";
-  const std::string dat = (work / "runs.dat").string();
+  // paths relative to the plots folder, where gnuplot runs: nothing of --out in the script
+  const std::string dat = "runs.dat";
   std::vector<std::pair<std::string, std::string>> plots;
   if (touchdowns > 0) {
     plots = {{"touchdown around the site", "dispersion.svg"},
              {"vertical speed at touchdown", "vertical_speed.svg"},
              {"propellant left at touchdown", "propellant.svg"}};
-    g << "set output '" << (work / "dispersion.svg").string() << "'\n"
+    g << "set output 'dispersion.svg'\n"
       << "set xlabel 'downrange error [m]'\nset ylabel 'crossrange error [m]'\nset size ratio -1\n"
       << "plot '" << dat << "' using 3:4:(pc($2)) with points pt 7 ps 0.6 lc rgb variable title 'runs (green pass, "
       << "red fail)', '-' using 1:2 with points pt 3 ps 2 lc rgb 'black' title 'site'\n0 0\ne\nset size noratio\n";
     const auto histogram = [&](const char* file, int col, const char* label) {
-      g << "set output '" << (work / file).string() << "'\n"
+      g << "set output '" << file << "'\n"
         << "stats '" << dat << "' using " << col << " nooutput\n"
         << "bw = (STATS_max - STATS_min) > 0 ? (STATS_max - STATS_min) / 20.0 : 1.0\n"
         << "bin(x) = bw * floor(x / bw) + bw / 2\nset boxwidth bw * 0.9\nset style fill solid 0.6\n"
@@ -335,8 +345,8 @@ std::vector<std::pair<std::string, std::string>> draw_plots(const Campaign& c, c
       break;  // nothing to plot against it
     }
     const std::string file = "sweep" + std::to_string(k) + ".svg";
-    g << "set output '" << (work / file).string() << "'\nset xlabel '" << w.field << "'\nset ylabel '" << ylabel
-      << "'\nplot '" << dat << "' using " << 8 + k << ":" << ycol << ":(pc($2)) with linespoints pt 7 ps 0.8 lc rgb "
+    g << "set output '" << file << "'\nset xlabel '" << w.field << "'\nset ylabel '" << ylabel << "'\nplot '" << dat
+      << "' using " << 8 + k << ":" << ycol << ":(pc($2)) with linespoints pt 7 ps 0.8 lc rgb "
       << "variable title 'runs (green pass, red fail)'\n";
     plots.emplace_back("outcome against " + w.field, file);
     ++k;
@@ -345,8 +355,7 @@ std::vector<std::pair<std::string, std::string>> draw_plots(const Campaign& c, c
     return out;
   }
   write_text(work / "plots.gp", g.str());
-  const std::string cmd =
-      "gnuplot '" + (work / "plots.gp").string() + "' > '" + (work / "gnuplot.log").string() + "' 2>&1";
+  const std::string cmd = "cd " + shell_quoted(work.string()) + " && gnuplot plots.gp > gnuplot.log 2>&1";
   const int rc = std::system(cmd.c_str());
   if (rc != 0) {
     std::cerr << "lunar-bench campaign: warning: the plots were not drawn (gnuplot exit " << rc << ", see "
@@ -442,6 +451,8 @@ int run_campaign(const CampaignOptions& opts) {
   }
   const std::string bench = (fs::path(opts.bin_dir) / "lunar-bench").string();
 
+  // The benches are our children to wait for, whatever the parent set SIGCHLD to.
+  std::signal(SIGCHLD, SIG_DFL);
   struct sigaction sa {};
   sa.sa_handler = on_signal;
   sigemptyset(&sa.sa_mask);
@@ -575,8 +586,10 @@ int run_campaign(const CampaignOptions& opts) {
       Job& j = running[i];
       int status = 0;
       const pid_t r = ::waitpid(j.pid, &status, WNOHANG);
-      if (r == j.pid) {
-        const int code = WIFEXITED(status) ? WEXITSTATUS(status) : (WIFSIGNALED(status) ? 128 + WTERMSIG(status) : 255);
+      if (r == j.pid || r < 0) {  // < 0: no such child any more (nothing left to wait for)
+        const int code =
+            r < 0 ? 255
+                  : (WIFEXITED(status) ? WEXITSTATUS(status) : (WIFSIGNALED(status) ? 128 + WTERMSIG(status) : 255));
         ::kill(-j.pid, SIGKILL);  // anything of its group left behind
         finish_job(j, code);
         running.erase(running.begin() + static_cast<std::ptrdiff_t>(i));
@@ -602,8 +615,6 @@ int run_campaign(const CampaignOptions& opts) {
     }
   }
   bar.end();
-  sigaction(SIGINT, &old_int, nullptr);
-  sigaction(SIGTERM, &old_term, nullptr);
 
   // The reports, of what is finished (an interrupted campaign reports what it flew).
   std::vector<RunResult> reported;
@@ -625,6 +636,7 @@ int run_campaign(const CampaignOptions& opts) {
   if (opts.inprocess && !interrupted && opts.refly > 0) {
     for (const std::size_t k : refly_sample(reported, opts.refly, c.seed)) {
       if (g_interrupt.load() != 0) {
+        interrupted = true;
         break;
       }
       const RunResult& in = reported[k];
@@ -649,32 +661,45 @@ int run_campaign(const CampaignOptions& opts) {
       }
       const Scenario sc = load_scenario((d / "scenario.yaml").string());
       const double limit_s =
-          (c.run_timeout_s > 0 ? c.run_timeout_s : std::max(120.0, static_cast<double>(sc.duration_ns) * 1e-9 + 60.0)) +
-          90.0;
+          opts.hang_after_s > 0
+              ? opts.hang_after_s
+              : (c.run_timeout_s > 0 ? c.run_timeout_s
+                                     : std::max(120.0, static_cast<double>(sc.duration_ns) * 1e-9 + 60.0)) +
+                    90.0;
       const auto started = Clock::now();
       std::string error;
       const pid_t pid = spawn_group(argv, m / "bench.log", error);
       int code = 255;
+      std::string hint;
       if (pid > 0) {
         bool term = false;
+        Clock::time_point term_at;
         while (true) {
           int status = 0;
-          if (::waitpid(pid, &status, WNOHANG) == pid) {
-            code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-            ::kill(-pid, SIGKILL);
+          const pid_t w = ::waitpid(pid, &status, WNOHANG);
+          if (w == pid || w < 0) {
+            code = w == pid ? (WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status)) : 255;
+            ::kill(-pid, SIGKILL);  // anything of its group left behind
             break;
           }
           if (!term && (since_s(started) > limit_s || g_interrupt.load() != 0)) {
+            interrupted = interrupted || g_interrupt.load() != 0;
+            hint = g_interrupt.load() != 0
+                       ? "interrupted"
+                       : "hung: no end after " + std::to_string(static_cast<int>(limit_s)) + " s of wall time: killed";
             ::kill(-pid, g_interrupt.load() != 0 ? SIGINT : SIGTERM);
             term = true;
+            term_at = Clock::now();
+          } else if (term && since_s(term_at) > 10.0) {
+            ::kill(-pid, SIGKILL);
           }
           std::this_thread::sleep_for(std::chrono::milliseconds(50));
         }
       }
       RunResult r = judge_refly(in, read_json(d / "run.json"), code, read_json(m / "run.json"), since_s(started));
-      if (pid <= 0) {
+      if (pid <= 0 || !hint.empty()) {
         r.status = "error";
-        r.error = error;
+        r.error = pid <= 0 ? error : hint;
       }
       std::cerr << "refly of run " << in.id << " on the multi-process bench: " << r.status
                 << (r.status == "pass" ? ", the same touchdown"
@@ -699,6 +724,8 @@ int run_campaign(const CampaignOptions& opts) {
     std::cerr << "lunar-bench campaign: " << e.what() << "\n";
     return kExitServiceFailed;
   }
+  sigaction(SIGINT, &old_int, nullptr);
+  sigaction(SIGTERM, &old_term, nullptr);
   const CampaignTally t = tally(reported);
   std::cout << "campaign " << c.name << ": " << reported.size() << " of " << plans.size() << " runs, " << t.pass
             << " passed, " << t.fail << " failed, " << t.error << " errors, in " << static_cast<int>(wall_s)

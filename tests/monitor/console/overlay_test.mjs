@@ -24,6 +24,12 @@ test("the reference is placed in the plot as the truth is: arc from r0, height a
   assert.ok(Math.abs(x[1] - 100) < 1e-6);
   assert.ok(Math.abs(y[1] - 5) < 1e-6);
   assert.deepEqual(referenceInPlot({}, r0, R), { x: [], y: [] });
+  // a page opened after BRAKING entry: the reference's start lies behind r0 (flying +y here)
+  const behind = { r_I_m: [[(R + 20000) * Math.cos(-th), (R + 20000) * Math.sin(-th), 0], r0] };
+  const n0 = [0, 0, 1]; // r0 x v0 with v0 along +y
+  const b = referenceInPlot(behind, r0, R, n0);
+  assert.ok(Math.abs(b.x[0] + 100) < 1e-6, String(b.x[0])); // -100 km, not +100
+  assert.ok(Math.abs(referenceInPlot(behind, r0, R).x[0] - 100) < 1e-6); // without the plane: unsigned
 });
 
 test("the overlay's columns keep each line on its own rows, in its own order", () => {

@@ -56,6 +56,15 @@ TEST(CampaignTest, BadFilesSayTheFileTheFieldTheValueAndTheBound) {
             std::string::npos);
   EXPECT_NE(error_of(std::string(kBase) + "pass: {no_safe_mode: maybe}\n").find("pass.no_safe_mode = maybe"),
             std::string::npos);
+  // no sigma is no dispersion: an error, not a campaign of identical runs
+  EXPECT_NE(error_of(std::string(kBase) + "dispersions:\n  - {field: vehicle.isp_s, dist: normal}\n")
+                .find("dispersions[0].sigma = <missing>: must be given (> 0)"),
+            std::string::npos);
+  // a flight field the flight computer does not report back could never be checked as applied
+  EXPECT_NE(error_of(std::string(kBase) + "sweep:\n  - {field: flight.guidance.hold_altitude_m, values: [20]}\n")
+                .find("sweep[0].field = flight.guidance.hold_altitude_m: is not a flight configuration field a "
+                      "campaign may set (flight."),
+            std::string::npos);
   // A field the scenario does not have: the resolved scenario's own error, with the run's values.
   const std::string typo = error_of(std::string(kBase) +
                                     "dispersions:\n  - {field: vehicle.isp_ss, dist: "
@@ -286,6 +295,11 @@ TEST(CampaignTest, EveryParameterMustReachTheServiceThatAppliesIt) {
                             {"imu", {{"sensors.altimeter_bias_m", p.params[1].second}}},
                             {"guidance", {{"flight.vehicle.isp_s", p.params[2].second}}}};
   RunResult r = judge_run(c, p, 0, summary("landed", 1.0, true, 300), digest, "", 1.0);
+  check_applied(p, applied, r);
+  EXPECT_EQ(r.status, "pass") << (r.failures.empty() ? "" : r.failures[0]);
+  // a value the service derives back from its state, rounding included (|r| - R: 1e-10 m)
+  applied["plant"]["vehicle.isp_s"] = p.params[0].second + 2e-10;
+  r = judge_run(c, p, 0, summary("landed", 1.0, true, 300), digest, "", 1.0);
   check_applied(p, applied, r);
   EXPECT_EQ(r.status, "pass") << (r.failures.empty() ? "" : r.failures[0]);
   // a service that flew its own value, and one that said nothing: both fail the run, by name

@@ -18,7 +18,7 @@ import { Series } from "./series.js";
 import { LivePlot } from "./plots.js";
 import { Window, extent, referenceInPlot, withOverlay } from "./overlay.js";
 import { View3D } from "./view3d.js";
-import { DEG, angleBetween, dot, norm, relativeVelocity, rotate, sub as vsub, surfacePoint } from "./vec.js";
+import { DEG, angleBetween, cross, dot, norm, relativeVelocity, rotate, sub as vsub, surfacePoint } from "./vec.js";
 
 // ---------------------------------------------------------------------------------------------
 // Constants
@@ -315,6 +315,7 @@ const latest = {
   canDirty: false,
 };
 let r0 = null; // first truth position seen: downrange reference
+let n0 = null; // the flight's plane there (r0 x v0): which side of r0 a reference point is on
 
 
 // The latency probe: the page's arrival time of each TruthState, by sim time, for the probes
@@ -373,7 +374,10 @@ function truthDerived(m) {
 function addTruthRow(t, m) {
   const d = truthDerived(m);
   if (!Number.isFinite(d.rn) || d.rn <= 0) return;
-  if (!r0) r0 = [d.r[0], d.r[1], d.r[2]];
+  if (!r0) {
+    r0 = [d.r[0], d.r[1], d.r[2]];
+    n0 = cross(r0, Array.from(m.v_I_mps));
+  }
   const downrange = run.R * angleBetween(r0, d.r);
   latest.upVec = d.up;
   const altKm = d.alt / 1000;
@@ -535,7 +539,7 @@ function onReference(sub, ts, data) {
 /** Places the reference in the plot's coordinates once the first truth position is known. */
 function placeReference() {
   if (reference.placed || !reference.msg || reference.msg.ok !== true || !r0) return;
-  const { x, y } = referenceInPlot(reference.msg, r0, run.R);
+  const { x, y } = referenceInPlot(reference.msg, r0, run.R, n0);
   reference.x = x;
   reference.y = y;
   reference.placed = true;

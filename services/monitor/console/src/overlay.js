@@ -2,22 +2,26 @@
 // coordinates, the altitude plot's columns with it, and the stream's latency statistics. Pure
 // (no DOM), run by node's test runner (tests/monitor/console/overlay_test.mjs).
 
-import { angleBetween, norm } from "./vec.js";
+import { angleBetween, cross, dot, norm } from "./vec.js";
 
 /**
  * The reference's points as the altitude plot draws the truth: downrange [km] as the angle from
- * r0 (the first truth position the page saw) times R, altitude [km] above the sphere.
+ * r0 (the first truth position the page saw) times R, altitude [km] above the sphere. With n0
+ * (r0 x v0, the flight's plane when the page started), a point behind r0 (a page opened after
+ * BRAKING entry) has a negative downrange instead of folding over onto the path ahead.
  * @param {{r_I_m: number[][]}} ref the monitor's ReferenceTrajectory message (ok)
  * @param {number[]} r0 MCI [m]
  * @param {number} R lunar radius [m]
+ * @param {number[] | null} [n0] normal of the flight's plane at r0 (any length)
  * @returns {{x: number[], y: number[]}}
  */
-export function referenceInPlot(ref, r0, R) {
+export function referenceInPlot(ref, r0, R, n0 = null) {
   const x = [];
   const y = [];
   for (const r of ref.r_I_m ?? []) {
     if (!Array.isArray(r) || r.length !== 3 || !r.every(Number.isFinite)) continue;
-    x.push((R * angleBetween(r0, r)) / 1000);
+    const behind = n0 != null && dot(cross(r0, r), n0) < 0;
+    x.push(((behind ? -1 : 1) * R * angleBetween(r0, r)) / 1000);
     y.push((norm(r) - R) / 1000);
   }
   return { x, y };
