@@ -472,6 +472,12 @@ function onHeartbeat(sub, ts, data) {
   const name = m.process || m.header?.source || "?";
   const prev = heartbeats.get(name);
   const state = enumName("lunar::msg::ProcessState", m.state);
+  // A new process id under the same name: the service was restarted (by the bench's restart
+  // policy, or by hand); counted and said.
+  const restarts = (prev?.restarts ?? 0) + (prev && String(prev.pid) !== String(m.pid) ? 1 : 0);
+  if (prev && String(prev.pid) !== String(m.pid)) {
+    log.add(`${name} restarted: pid ${prev.pid} → ${m.pid}`, "warn", ts / 1e9);
+  }
   if (prev && prev.state !== state) {
     const kind = state === "FAILED" ? "error" : "info";
     log.add(`${name}: ${prev.state} → ${state}${m.info ? ` (${m.info})` : ""}`, kind, ts / 1e9);
@@ -482,6 +488,7 @@ function onHeartbeat(sub, ts, data) {
     row: prev?.row ?? null,
     state,
     pid: m.pid,
+    restarts,
     wallMs: Number(m.wall_time_ns) / 1e6,
     steps: m.steps,
     overruns: m.overruns,
@@ -771,7 +778,7 @@ function showHealth() {
     if (!h.row) {
       const tr = el("tr");
       tr.dataset.process = name;
-      const cells = Array.from({ length: 8 }, () => el("td"));
+      const cells = Array.from({ length: 9 }, () => el("td"));
       tr.append(...cells);
       h.row = { tr, cells };
       // keep rows sorted
@@ -784,15 +791,17 @@ function showHealth() {
     setText(c[1], h.state);
     setClass(c[1], h.state === "FAILED" ? "bad" : h.state === "RUNNING" || h.state === "READY" ? "good" : "warn");
     setText(c[2], String(h.pid));
-    setText(c[3], num(age, 1));
-    setClass(c[3], age > HEARTBEAT_STALE_S ? (h.state === "STOPPING" ? "warn" : "bad") : "");
-    setText(c[4], String(h.steps));
-    setText(c[5], String(h.overruns));
-    setClass(c[5], h.overruns > 0n ? "warn" : "");
-    setText(c[6], String(h.errors));
-    setClass(c[6], h.errors > 0n ? "bad" : "");
-    setText(c[7], h.info || "");
-    c[7].title = h.info || "";
+    setText(c[3], String(h.restarts));
+    setClass(c[3], h.restarts > 0 ? "warn" : "");
+    setText(c[4], num(age, 1));
+    setClass(c[4], age > HEARTBEAT_STALE_S ? (h.state === "STOPPING" ? "warn" : "bad") : "");
+    setText(c[5], String(h.steps));
+    setText(c[6], String(h.overruns));
+    setClass(c[6], h.overruns > 0n ? "warn" : "");
+    setText(c[7], String(h.errors));
+    setClass(c[7], h.errors > 0n ? "bad" : "");
+    setText(c[8], h.info || "");
+    c[8].title = h.info || "";
   }
 }
 let canTable = null;
