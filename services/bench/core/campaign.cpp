@@ -346,7 +346,7 @@ std::string run_id(int i) {
 
 }  // namespace
 
-Campaign load_campaign(const std::string& path) {
+Campaign load_campaign(const std::string& path, std::vector<RunPlan>* plans) {
   std::ifstream in(path);
   if (!in) {
     throw ConfigError(path + ": cannot read the campaign file");
@@ -354,10 +354,11 @@ Campaign load_campaign(const std::string& path) {
   std::stringstream ss;
   ss << in.rdbuf();
   const std::filesystem::path dir = std::filesystem::absolute(path).parent_path();
-  return parse_campaign(ss.str(), path, dir.string());
+  return parse_campaign(ss.str(), path, dir.string(), plans);
 }
 
-Campaign parse_campaign(const std::string& yaml_text, const std::string& file, const std::string& dir) {
+Campaign parse_campaign(const std::string& yaml_text, const std::string& file, const std::string& dir,
+                        std::vector<RunPlan>* plans) {
   Campaign c;
   c.file = file;
   c.dir = dir;
@@ -594,7 +595,10 @@ Campaign parse_campaign(const std::string& yaml_text, const std::string& file, c
   }
   // Every run's scenario must load: a sweep value or a draw out of a field's bounds is the
   // campaign's error, found before the first run starts.
-  (void)plan_runs(c);
+  std::vector<RunPlan> planned = plan_runs(c);
+  if (plans != nullptr) {
+    *plans = std::move(planned);
+  }
   return c;
 }
 

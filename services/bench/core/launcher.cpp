@@ -13,10 +13,12 @@ extern char** environ;
 
 namespace lunar::bench {
 
-pid_t PosixLauncher::spawn(const std::vector<std::string>& argv, const std::string& log_path, std::string& error) {
+pid_t spawn_process(const std::vector<std::string>& argv, const std::string& log_path, const SpawnOptions& how,
+                    std::string& error) {
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log_path.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log_path.c_str(),
+                                   O_WRONLY | O_CREAT | (how.truncate_log ? O_TRUNC : O_APPEND), 0644);
   posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
   posix_spawn_file_actions_addopen(&actions, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
   posix_spawnattr_t attr;
@@ -24,7 +26,12 @@ pid_t PosixLauncher::spawn(const std::vector<std::string>& argv, const std::stri
   sigset_t none;
   sigemptyset(&none);
   posix_spawnattr_setsigmask(&attr, &none);  // the child starts with no signal blocked
-  posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETSIGMASK);
+  short flags = POSIX_SPAWN_SETSIGMASK;
+  if (how.own_group) {
+    posix_spawnattr_setpgroup(&attr, 0);
+    flags |= POSIX_SPAWN_SETPGROUP;
+  }
+  posix_spawnattr_setflags(&attr, flags);
   std::vector<char*> args;
   args.reserve(argv.size() + 1);
   for (const auto& a : argv) {
@@ -40,6 +47,10 @@ pid_t PosixLauncher::spawn(const std::vector<std::string>& argv, const std::stri
     return -1;
   }
   return pid;
+}
+
+pid_t PosixLauncher::spawn(const std::vector<std::string>& argv, const std::string& log_path, std::string& error) {
+  return spawn_process(argv, log_path, SpawnOptions{}, error);
 }
 
 std::optional<int> PosixLauncher::poll(pid_t pid) {

@@ -1,8 +1,6 @@
 #include "node/campaign_runner.hpp"
 
-#include <fcntl.h>
 #include <signal.h>
-#include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -19,21 +17,21 @@
 #include <iostream>
 #include <limits>
 #include <map>
+#include <optional>
 #include <sstream>
 #include <thread>
 
 #include "lunar/bench/campaign.hpp"
 #include "lunar/bench/flight.hpp"
+#include "lunar/bench/launcher.hpp"
 #include "lunar/common/errors.hpp"
 #include "lunar/common/scenario.hpp"
-
-extern char** environ;
 
 namespace lunar::bench {
 namespace {
 
 namespace fs = std::filesystem;
-using Clock = std::chrono::steady_clock;
+using Steady = std::chrono::steady_clock;
 
 std::atomic<int> g_interrupt{0};  // the signal that asked the campaign to stop
 
@@ -41,8 +39,8 @@ void on_signal(int sig) {
   g_interrupt.store(sig);
 }
 
-double since_s(Clock::time_point t0) {
-  return std::chrono::duration<double>(Clock::now() - t0).count();
+double since_s(Steady::time_point t0) {
+  return std::chrono::duration<double>(Steady::now() - t0).count();
 }
 
 std::string read_text(const fs::path& p) {
@@ -104,40 +102,65 @@ struct Job {
   int run = 0;
   int slot = 0;
   pid_t pid = -1;
-  Clock::time_point started;
+  Steady::time_point started;
   double deadline_s = 0.0;  ///< wall seconds after which it is called hung and killed
   bool term_sent = false;
-  Clock::time_point term_at;
+  Steady::time_point term_at;
   std::string hint;  ///< why the runner ended it ("" when it exited by itself)
 };
 
+/// A bench in a process group of its own (the bench and its services, killed as one), its log
+/// started afresh.
 pid_t spawn_group(const std::vector<std::string>& argv, const fs::path& log, std::string& error) {
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
-  posix_spawn_file_actions_addopen(&actions, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
-  posix_spawnattr_t attr;
-  posix_spawnattr_init(&attr);
-  sigset_t none;
-  sigemptyset(&none);
-  posix_spawnattr_setsigmask(&attr, &none);
-  posix_spawnattr_setpgroup(&attr, 0);  // a group of its own: the bench and its services, killed as one
-  posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETSIGMASK | POSIX_SPAWN_SETPGROUP);
-  std::vector<char*> args;
-  for (const auto& a : argv) {
-    args.push_back(const_cast<char*>(a.c_str()));
+  return spawn_process(argv, log.string(), SpawnOptions{true, true}, error);
+}
+
+/// When a run's bench is hung: --hang-after-s, else the bench's own limit for the scenario (as
+/// lunar-bench run derives it) + 30 s of discovery + 60 s of stopping.
+double hang_deadline_s(const Campaign& c, const Scenario& sc, const CampaignOptions& opts) {
+  if (opts.hang_after_s > 0) {
+    return opts.hang_after_s;
   }
-  args.push_back(nullptr);
-  pid_t pid = -1;
-  const int rc = posix_spawn(&pid, args[0], &actions, &attr, args.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  posix_spawnattr_destroy(&attr);
-  if (rc != 0) {
-    error = std::string("cannot start ") + argv[0] + ": " + std::strerror(rc);
-    return -1;
+  const double bench_limit_s =
+      c.run_timeout_s > 0 ? c.run_timeout_s : std::max(120.0, static_cast<double>(sc.duration_ns) * 1e-9 + 60.0);
+  return bench_limit_s + 30.0 + 60.0;
+}
+
+/// The exit code of a job's bench once it ended (128 + N for signal N; 255 when there is no such
+/// child any more), after killing whatever of its group is left; nullopt while it runs.
+std::optional<int> reap(const Job& j) {
+  int status = 0;
+  const pid_t r = ::waitpid(j.pid, &status, WNOHANG);
+  if (r != j.pid && r >= 0) {
+    return std::nullopt;
   }
-  return pid;
+  ::kill(-j.pid, SIGKILL);  // anything of its group left behind
+  if (r < 0) {
+    return 255;
+  }
+  return WIFEXITED(status) ? WEXITSTATUS(status) : (WIFSIGNALED(status) ? 128 + WTERMSIG(status) : 255);
+}
+
+/// Asks a job's bench to stop (it writes what it has), as Ctrl-C would.
+void interrupt(Job& j) {
+  ::kill(-j.pid, SIGINT);
+  j.term_sent = true;
+  j.term_at = Steady::now();
+  j.hint = "interrupted";
+}
+
+/// Past its deadline a job is hung: SIGTERM to its group, and SIGKILL 10 s after any signal.
+void watchdog(Job& j, bool hang_after_given) {
+  if (!j.term_sent && since_s(j.started) > j.deadline_s) {
+    j.hint = "hung: no end after " + std::to_string(static_cast<int>(j.deadline_s)) + " s of wall time " +
+             (hang_after_given ? std::string("(--hang-after-s)") : "(the bench's own limit and its stopping)") +
+             ": killed";
+    ::kill(-j.pid, SIGTERM);
+    j.term_sent = true;
+    j.term_at = Steady::now();
+  } else if (j.term_sent && since_s(j.term_at) > 10.0) {
+    ::kill(-j.pid, SIGKILL);
+  }
 }
 
 std::string eta_text(double s) {
@@ -376,8 +399,9 @@ std::vector<std::pair<std::string, std::string>> draw_plots(const Campaign& c, c
 
 int run_campaign(const CampaignOptions& opts) {
   Campaign c;
+  std::vector<RunPlan> plans;  // planned once, by the validation
   try {
-    c = load_campaign(opts.campaign_file);
+    c = load_campaign(opts.campaign_file, &plans);
   } catch (const ConfigError& e) {
     std::cerr << "lunar-bench campaign: " << e.what() << "\n";
     return kExitBadInput;
@@ -390,7 +414,6 @@ int run_campaign(const CampaignOptions& opts) {
               << (ec ? ": " + ec.message() : std::string()) << "\n";
     return kExitBadInput;
   }
-  std::vector<RunPlan> plans = plan_runs(c);
   if (opts.limit > 0 && static_cast<std::size_t>(opts.limit) < plans.size()) {
     std::cerr << "campaign " << c.name << ": --limit " << opts.limit << ": the first " << opts.limit << " of "
               << plans.size() << " runs\n";
@@ -476,7 +499,7 @@ int run_campaign(const CampaignOptions& opts) {
   std::cerr << "campaign " << c.name << ": " << plans.size() << " runs (" << already << " done before, " << queue.size()
             << " to fly), " << jobs << " at once, out " << out.string() << "\n";
   ProgressBar bar(opts.progress, static_cast<int>(plans.size()), already);
-  const auto t0 = Clock::now();
+  const auto t0 = Steady::now();
   std::vector<Job> running;
   std::vector<bool> slot_busy(static_cast<std::size_t>(jobs), false);
   bool interrupted = false;
@@ -527,10 +550,7 @@ int run_campaign(const CampaignOptions& opts) {
                 << " running benches; finished runs are reported, --resume flies the rest\n";
       queue.clear();
       for (Job& j : running) {
-        ::kill(-j.pid, SIGINT);
-        j.term_sent = true;
-        j.term_at = Clock::now();
-        j.hint = "interrupted";
+        interrupt(j);
       }
     }
     while (!queue.empty() && static_cast<int>(running.size()) < jobs) {
@@ -562,12 +582,9 @@ int run_campaign(const CampaignOptions& opts) {
       Job j;
       j.run = idx;
       j.slot = slot;
-      j.started = Clock::now();
+      j.started = Steady::now();
       const Scenario sc = parse_scenario(p.scenario_yaml, (d / "scenario.yaml").string());
-      const double bench_limit_s =
-          c.run_timeout_s > 0 ? c.run_timeout_s : std::max(120.0, static_cast<double>(sc.duration_ns) * 1e-9 + 60.0);
-      j.deadline_s =
-          opts.hang_after_s > 0 ? opts.hang_after_s : bench_limit_s + 30.0 /* discovery */ + 60.0 /* stopping */;
+      j.deadline_s = hang_deadline_s(c, sc, opts);
       std::string error;
       j.pid = spawn_group(argv, d / "bench.log", error);
       if (j.pid < 0) {
@@ -584,30 +601,13 @@ int run_campaign(const CampaignOptions& opts) {
     bool any = false;
     for (std::size_t i = 0; i < running.size();) {
       Job& j = running[i];
-      int status = 0;
-      const pid_t r = ::waitpid(j.pid, &status, WNOHANG);
-      if (r == j.pid || r < 0) {  // < 0: no such child any more (nothing left to wait for)
-        const int code =
-            r < 0 ? 255
-                  : (WIFEXITED(status) ? WEXITSTATUS(status) : (WIFSIGNALED(status) ? 128 + WTERMSIG(status) : 255));
-        ::kill(-j.pid, SIGKILL);  // anything of its group left behind
-        finish_job(j, code);
+      if (const std::optional<int> code = reap(j)) {
+        finish_job(j, *code);
         running.erase(running.begin() + static_cast<std::ptrdiff_t>(i));
         any = true;
         continue;
       }
-      const double age = since_s(j.started);
-      if (!j.term_sent && age > j.deadline_s) {
-        j.hint =
-            "hung: no end after " + std::to_string(static_cast<int>(j.deadline_s)) + " s of wall time " +
-            (opts.hang_after_s > 0 ? std::string("(--hang-after-s)") : "(the bench's own limit and its stopping)") +
-            ": killed";
-        ::kill(-j.pid, SIGTERM);
-        j.term_sent = true;
-        j.term_at = Clock::now();
-      } else if (j.term_sent && since_s(j.term_at) > 10.0) {
-        ::kill(-j.pid, SIGKILL);
-      }
+      watchdog(j, opts.hang_after_s > 0);
       ++i;
     }
     if (!any) {
@@ -660,46 +660,30 @@ int run_campaign(const CampaignOptions& opts) {
         argv.insert(argv.end(), {"--profiles", opts.profiles_file});
       }
       const Scenario sc = load_scenario((d / "scenario.yaml").string());
-      const double limit_s =
-          opts.hang_after_s > 0
-              ? opts.hang_after_s
-              : (c.run_timeout_s > 0 ? c.run_timeout_s
-                                     : std::max(120.0, static_cast<double>(sc.duration_ns) * 1e-9 + 60.0)) +
-                    90.0;
-      const auto started = Clock::now();
+      Job j;
+      j.started = Steady::now();
+      j.deadline_s = hang_deadline_s(c, sc, opts);
       std::string error;
-      const pid_t pid = spawn_group(argv, m / "bench.log", error);
+      j.pid = spawn_group(argv, m / "bench.log", error);
       int code = 255;
-      std::string hint;
-      if (pid > 0) {
-        bool term = false;
-        Clock::time_point term_at;
+      if (j.pid > 0) {
         while (true) {
-          int status = 0;
-          const pid_t w = ::waitpid(pid, &status, WNOHANG);
-          if (w == pid || w < 0) {
-            code = w == pid ? (WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status)) : 255;
-            ::kill(-pid, SIGKILL);  // anything of its group left behind
+          if (const std::optional<int> ended = reap(j)) {
+            code = *ended;
             break;
           }
-          if (!term && (since_s(started) > limit_s || g_interrupt.load() != 0)) {
-            interrupted = interrupted || g_interrupt.load() != 0;
-            hint = g_interrupt.load() != 0
-                       ? "interrupted"
-                       : "hung: no end after " + std::to_string(static_cast<int>(limit_s)) + " s of wall time: killed";
-            ::kill(-pid, g_interrupt.load() != 0 ? SIGINT : SIGTERM);
-            term = true;
-            term_at = Clock::now();
-          } else if (term && since_s(term_at) > 10.0) {
-            ::kill(-pid, SIGKILL);
+          if (g_interrupt.load() != 0 && !j.term_sent) {
+            interrupted = true;
+            interrupt(j);
           }
+          watchdog(j, opts.hang_after_s > 0);
           std::this_thread::sleep_for(std::chrono::milliseconds(50));
         }
       }
-      RunResult r = judge_refly(in, read_json(d / "run.json"), code, read_json(m / "run.json"), since_s(started));
-      if (pid <= 0 || !hint.empty()) {
+      RunResult r = judge_refly(in, read_json(d / "run.json"), code, read_json(m / "run.json"), since_s(j.started));
+      if (j.pid <= 0 || !j.hint.empty()) {
         r.status = "error";
-        r.error = pid <= 0 ? error : hint;
+        r.error = j.pid <= 0 ? error : j.hint;
       }
       std::cerr << "refly of run " << in.id << " on the multi-process bench: " << r.status
                 << (r.status == "pass" ? ", the same touchdown"

@@ -94,6 +94,16 @@ TEST(CampaignTest, RunsAreEverySweepCombinationTimesTheSamplesTheFirstSweepOuter
                            "  - {field: vehicle.isp_s, values: [300, 310, 320]}\n");
   const std::vector<RunPlan> runs = plan_runs(c);
   ASSERT_EQ(runs.size(), 12u);
+  // the validation's own plan, kept for the runner, is the same
+  std::vector<RunPlan> kept;
+  (void)parse_campaign(std::string(kBase) +
+                           "runs: 2\nsweep:\n  - {field: vehicle.max_thrust_N, values: [6000, 6500]}\n"
+                           "  - {field: vehicle.isp_s, values: [300, 310, 320]}\n",
+                       "test.yaml", kDeploy, &kept);
+  ASSERT_EQ(kept.size(), runs.size());
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    EXPECT_EQ(kept[i].scenario_yaml, runs[i].scenario_yaml);
+  }
   EXPECT_EQ(runs[0].id, "0000");
   EXPECT_EQ(runs[11].id, "0011");
   const auto value = [](const RunPlan& r, const std::string& f) {

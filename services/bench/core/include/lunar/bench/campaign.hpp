@@ -65,12 +65,16 @@ struct Campaign {
   PassCriteria pass;
 };
 
+struct RunPlan;
+
 /// Loads and validates a campaign file: throws ConfigError "FILE: FIELD = VALUE: BOUND" on the first
 /// bad field (including a dispersion or sweep of a field the scenario does not have, and any
-/// run whose resolved scenario would not load).
-Campaign load_campaign(const std::string& path);
+/// run whose resolved scenario would not load). The validation plans every run: with plans, they
+/// are kept there (what plan_runs would give).
+Campaign load_campaign(const std::string& path, std::vector<RunPlan>* plans = nullptr);
 /// The same from text; file names it in messages, dir resolves its relative paths.
-Campaign parse_campaign(const std::string& yaml_text, const std::string& file, const std::string& dir);
+Campaign parse_campaign(const std::string& yaml_text, const std::string& file, const std::string& dir,
+                        std::vector<RunPlan>* plans = nullptr);
 
 /// One planned run.
 struct RunPlan {

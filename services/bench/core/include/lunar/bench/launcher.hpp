@@ -27,6 +27,17 @@ class ProcessLauncher {
   virtual void kill(pid_t pid) = 0;
 };
 
+/// How spawn_process starts a child.
+struct SpawnOptions {
+  bool truncate_log = false;  ///< start the log afresh (default: append to it)
+  bool own_group = false;     ///< a process group of its own (killed as one with kill(-pid))
+};
+
+/// posix_spawn of argv[0] with stdout and stderr to log_path, stdin from /dev/null and no signal
+/// blocked; -1 and error ("cannot start X: reason") when it cannot.
+pid_t spawn_process(const std::vector<std::string>& argv, const std::string& log_path, const SpawnOptions& how,
+                    std::string& error);
+
 /// Real processes: posix_spawn, waitpid, kill by pid (never by name).
 class PosixLauncher : public ProcessLauncher {
  public:
