@@ -15,6 +15,7 @@ PACKAGES=(
   chromium                      # the console's browser test (playwright-core drives it)
   python3-canmatrix             # its second parser, which reads the CAN FD DBC too
   python3-junitparser python3-yaml # the campaign test's independent JUnit reader, and its scenarios
+  slurm-wlm munge               # lunar-bench campaign --engine slurm, and its one-node test cluster
   clang-14 libclang-rt-14-dev   # the libFuzzer builds (CAN decoder, MCAP reader)
   clang-format-14 clang-tidy-14 # deploy/format.sh --check and deploy/lint.sh, run by deploy/test.sh
 )

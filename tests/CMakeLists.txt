@@ -88,6 +88,7 @@ set_source_files_properties(services/monitor/live_server_test.cpp PROPERTIES COM
 lunar_add_test(NAME bench_core_test LABEL unit SOURCES services/bench/bench_core_test.cpp LIBS lunar_bench_core)
 lunar_add_test(NAME bench_run_test LABEL unit SOURCES services/bench/bench_run_test.cpp LIBS lunar_bench_core)
 lunar_add_test(NAME campaign_test LABEL unit SOURCES services/bench/campaign_test.cpp LIBS lunar_bench_core)
+lunar_add_test(NAME slurm_test LABEL unit SOURCES services/bench/slurm_test.cpp LIBS lunar_bench_core)
 lunar_add_test(NAME dds_test LABEL unit SOURCES dds/dds_test.cpp dds/lockstep_test.cpp LIBS lunar::dds)
 
 # ---- hil-bus block: the CAN bus interface (lunar::can_bus) and the fault gateway ----
@@ -217,6 +218,16 @@ set_tests_properties(integration.campaign PROPERTIES LABELS integration RESOURCE
                      PROCESSORS 2 ENVIRONMENT "${LUNAR_TEST_ENV}")
 if(LUNAR_FLIGHT_BIN_DIR)
   set_tests_properties(integration.campaign PROPERTIES FIXTURES_REQUIRED flight_bin)
+endif()
+# lunar-bench campaign --engine slurm on a one-node Slurm cluster it starts (munge, slurmctld,
+# slurmd; stopped by pid): the local engine's results, --resume, a crash and a cancelled task, SIGINT.
+add_test(NAME integration.slurm
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/slurm_test.sh ${flight_bin}
+          ${CMAKE_CURRENT_BINARY_DIR}/integration-slurm ${LUNAR_SOURCE_DIR})
+set_tests_properties(integration.slurm PROPERTIES LABELS integration RESOURCE_LOCK dds_shm TIMEOUT 900
+                     PROCESSORS 2 ENVIRONMENT "${LUNAR_TEST_ENV}")
+if(LUNAR_FLIGHT_BIN_DIR)
+  set_tests_properties(integration.slurm PROPERTIES FIXTURES_REQUIRED flight_bin)
 endif()
 # The closed-loop scenarios of the issue on the multi-process bench (the in-process runs are in
 # bench_core_test): landed within their limits, touchdown identical to the in-process run.

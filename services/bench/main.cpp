@@ -97,6 +97,23 @@ int main(int argc, char** argv) {
                    "a bench still running after S s of wall time is hung: killed, an error (default: its own limit "
                    "+ 90 s)")
       ->check(CLI::Range(1.0, 86400.0));
+  campaign
+      ->add_option("--engine", copts.engine,
+                   "local: benches side by side on this machine (default); slurm: a Slurm job array, one task per "
+                   "run (sbatch, squeue, scontrol, scancel on the PATH; --out on a folder every node sees)")
+      ->check(CLI::IsMember({"local", "slurm"}));
+  campaign->add_option("--slurm-partition", copts.slurm.partition,
+                       "--engine slurm: the partition (default: the "
+                       "cluster's)");
+  campaign
+      ->add_option("--slurm-cpus-per-task", copts.slurm.cpus_per_task,
+                   "--engine slurm: CPUs of each task (default 1: a lockstep bench keeps about one core busy)")
+      ->check(CLI::Range(1, 1024));
+  campaign->add_option("--slurm-mem-mb", copts.slurm.mem_mb, "--engine slurm: memory of each task, MB (default 1024)")
+      ->check(CLI::Range(1, 16 * 1024 * 1024));
+  campaign
+      ->add_option("--sbatch-arg", copts.slurm.sbatch_args, "--engine slurm: one more option of sbatch (repeatable)")
+      ->allow_extra_args(false);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

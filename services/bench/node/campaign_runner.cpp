@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <csignal>
@@ -14,6 +15,7 @@
 #include <deque>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iostream>
 #include <limits>
 #include <map>
@@ -24,6 +26,7 @@
 #include "lunar/bench/campaign.hpp"
 #include "lunar/bench/flight.hpp"
 #include "lunar/bench/launcher.hpp"
+#include "lunar/bench/slurm.hpp"
 #include "lunar/common/errors.hpp"
 #include "lunar/common/scenario.hpp"
 
@@ -395,6 +398,276 @@ std::vector<std::pair<std::string, std::string>> draw_plots(const Campaign& c, c
   return out;
 }
 
+/// The bench command of one run: `lunar-bench run` of its scenario, writing into its folder;
+/// domain is the DDS domain's word (a number, or the Slurm task's placeholder).
+std::vector<std::string> bench_argv(const std::string& bench, const fs::path& d, const Campaign& c,
+                                    const CampaignOptions& opts, const std::string& domain) {
+  std::vector<std::string> argv = {bench,
+                                   "run",
+                                   (d / "scenario.yaml").string(),
+                                   opts.inprocess ? "--inprocess" : "--lockstep",
+                                   "--quiet",
+                                   "--out",
+                                   (d / "out").string(),
+                                   "--json",
+                                   (d / "run.json").string()};
+  if (!opts.inprocess) {
+    argv.insert(argv.end(), {"--no-live", "--domain", domain});
+    if (!opts.profiles_file.empty()) {
+      argv.insert(argv.end(), {"--profiles", opts.profiles_file});
+    }
+  }
+  if (c.run_timeout_s > 0) {
+    argv.insert(argv.end(), {"--timeout-s", std::to_string(c.run_timeout_s)});
+  }
+  return argv;
+}
+
+/// A command's exit code (128 + N for signal N, 255 when it could not start or did not end in
+/// timeout_s and was killed) and what it printed.
+struct CommandResult {
+  int code = 255;
+  std::string output;
+};
+
+/// A command's file on the PATH ("" when none).
+std::string on_path(const std::string& name) {
+  const char* path = std::getenv("PATH");
+  std::istringstream dirs(path != nullptr ? path : "/usr/bin:/bin");
+  std::string d;
+  while (std::getline(dirs, d, ':')) {
+    const fs::path f = fs::path(d.empty() ? "." : d) / name;
+    if (::access(f.c_str(), X_OK) == 0 && !fs::is_directory(f)) {
+      return f.string();
+    }
+  }
+  return "";
+}
+
+CommandResult run_command(std::vector<std::string> argv, const fs::path& log, double timeout_s) {
+  CommandResult r;
+  const std::string file = argv.front().find('/') == std::string::npos ? on_path(argv.front()) : argv.front();
+  if (file.empty()) {
+    r.output = argv.front() + ": not found on the PATH (Slurm's commands: deploy/setup.sh installs slurm-wlm)";
+    return r;
+  }
+  argv.front() = file;
+  std::string error;
+  const pid_t pid = spawn_process(argv, log.string(), SpawnOptions{true, true}, error);
+  if (pid < 0) {
+    r.output = error;
+    return r;
+  }
+  const auto t0 = Steady::now();
+  int status = 0;
+  while (true) {
+    const pid_t w = ::waitpid(pid, &status, WNOHANG);
+    if (w == pid) {
+      r.code = WIFEXITED(status) ? WEXITSTATUS(status) : (WIFSIGNALED(status) ? 128 + WTERMSIG(status) : 255);
+      break;
+    }
+    if (w < 0) {
+      r.output = std::string("waitpid: ") + std::strerror(errno);
+      return r;
+    }
+    if (since_s(t0) > timeout_s) {
+      ::kill(-pid, SIGKILL);
+      ::waitpid(pid, &status, 0);
+      r.output = read_text(log) + " (" + argv.front() + " did not end in " +
+                 std::to_string(static_cast<int>(timeout_s)) + " s: killed)";
+      return r;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  r.output = read_text(log);
+  while (!r.output.empty() && (r.output.back() == '\n' || r.output.back() == ' ')) {
+    r.output.pop_back();
+  }
+  return r;
+}
+
+/// A one-line form of a command's output, for a message.
+std::string one_line_of(std::string s) {
+  std::replace(s.begin(), s.end(), '\n', ' ');
+  return s.size() > 300 ? s.substr(0, 300) + "..." : s;
+}
+
+/// What flies a run's bench and reports its end: record(run index, exit code, error hint, wall s).
+using RecordFn = std::function<RunResult(int, int, const std::string&, double)>;
+
+/// The Slurm engine: the runs of queue as one job array (OUT/slurm/array.sh), submitted with
+/// sbatch, watched with squeue (each run recorded as its task writes its end), what never ended
+/// asked of scontrol. Returns whether it was interrupted (SIGINT/SIGTERM: the array is cancelled,
+/// the runs it did not finish stay unrecorded for --resume). Throws std::runtime_error when the
+/// array cannot be submitted.
+bool fly_on_slurm(const Campaign& c, const std::vector<RunPlan>& plans, const std::deque<int>& queue,
+                  const fs::path& out, const CampaignOptions& opts, const std::string& bench, ProgressBar& bar,
+                  const std::function<CampaignTally()>& tally_now, const RecordFn& record) {
+  const fs::path sdir = fs::absolute(out / "slurm");
+  fs::create_directories(sdir);
+  SlurmArraySpec spec;
+  spec.campaign = c.name;
+  spec.log_dir = sdir.string();
+  spec.max_running = opts.jobs;
+  spec.cpus_per_task = opts.slurm.cpus_per_task;
+  spec.mem_mb = opts.slurm.mem_mb;
+  spec.partition = opts.slurm.partition;
+  spec.domain_base = opts.domain_base;
+  spec.domain_span = 233 - opts.domain_base;
+  std::vector<int> run_of_task;
+  std::error_code ec;
+  for (const int idx : queue) {
+    const RunPlan& p = plans[static_cast<std::size_t>(idx)];
+    const fs::path d = fs::absolute(out / "runs" / p.id);
+    fs::remove_all(d / "out", ec);
+    fs::remove(d / "run.json", ec);
+    fs::remove(d / "slurm-task.txt", ec);
+    SlurmTask t;
+    t.run_id = p.id;
+    t.run_dir = d.string();
+    t.argv = bench_argv(bench, d, c, opts, kSlurmDomainWord);
+    t.limit_s = hang_deadline_s(c, parse_scenario(p.scenario_yaml, (d / "scenario.yaml").string()), opts);
+    spec.tasks.push_back(t);
+    run_of_task.push_back(idx);
+  }
+  const fs::path script = sdir / "array.sh";
+  write_text(script, slurm_array_script(spec));
+  fs::permissions(script, fs::perms::owner_exec, fs::perm_options::add, ec);
+
+  std::vector<std::string> sbatch = {"sbatch", "--parsable"};
+  sbatch.insert(sbatch.end(), opts.slurm.sbatch_args.begin(), opts.slurm.sbatch_args.end());
+  sbatch.push_back(script.string());
+  const CommandResult sub = run_command(sbatch, sdir / "sbatch.log", 120.0);
+  const std::optional<std::string> job = sub.code == 0 ? parse_sbatch_job_id(sub.output) : std::nullopt;
+  if (!job) {
+    throw std::runtime_error("sbatch " + script.string() + " failed (exit " + std::to_string(sub.code) +
+                             "): " + one_line_of(sub.output));
+  }
+  write_text(sdir / "job_id", *job + "\n");
+  std::cerr << "campaign " << c.name << ": Slurm job " << *job << ", an array of " << spec.tasks.size() << " tasks ("
+            << script.string() << ")\n";
+
+  const auto t0 = Steady::now();
+  std::vector<bool> recorded(spec.tasks.size(), false);
+  bool interrupted = false;
+  bool hard_cancel_sent = false;
+  Steady::time_point cancel_at;
+  std::optional<Steady::time_point> squeue_failing_since;
+  std::string squeue_error;
+  const auto scancel = [&](std::vector<std::string> args) {
+    args.insert(args.begin(), "scancel");
+    args.push_back(*job);
+    const CommandResult r = run_command(args, sdir / "scancel.log", 60.0);
+    if (r.code != 0) {
+      std::cerr << "lunar-bench campaign: warning: scancel " << *job << " exit " << r.code << ": "
+                << one_line_of(r.output) << "\n";
+    }
+  };
+  SlurmQueue q;
+  // a task's end, once its slurm-task.txt is there
+  const auto gather = [&](std::size_t k) {
+    if (recorded[k]) {
+      return true;
+    }
+    const SlurmTask& t = spec.tasks[k];
+    const std::optional<SlurmTaskEnd> end = parse_task_end(read_text(fs::path(t.run_dir) / "slurm-task.txt"));
+    if (!end) {
+      return false;
+    }
+    const double wall_s = static_cast<double>(end->wall_ns) * 1e-9;
+    std::string hint;
+    if (interrupted) {
+      hint = "interrupted";
+    } else if ((end->exit_code == 124 || end->exit_code == 137) && wall_s >= t.limit_s) {
+      hint = "hung: no end after " + std::to_string(static_cast<int>(t.limit_s)) + " s of wall time " +
+             (opts.hang_after_s > 0 ? std::string("(--hang-after-s)") : "(the bench's own limit and its stopping)") +
+             ": killed (Slurm task " + std::to_string(k) + " on " + end->node + ")";
+    } else if (end->exit_code == 75) {
+      hint = log_tail(fs::path(t.run_dir) / "bench.log", 1);
+    }
+    recorded[k] = true;
+    const RunResult r = record(run_of_task[k], end->exit_code, hint, wall_s);
+    bar.update(tally_now(), q.running, since_s(t0), &r);
+    return true;
+  };
+
+  while (true) {
+    if (g_interrupt.load() != 0 && !interrupted) {
+      interrupted = true;
+      cancel_at = Steady::now();
+      std::cerr << "\nlunar-bench campaign: " << strsignal(g_interrupt.load()) << ": cancelling Slurm job " << *job
+                << "; finished runs are reported, --resume flies the rest\n";
+      scancel({"--state=PENDING"});
+      scancel({"--full", "--signal=INT"});  // each running bench writes what it has, as Ctrl-C does
+    }
+    if (interrupted && !hard_cancel_sent && since_s(cancel_at) > 20.0) {
+      hard_cancel_sent = true;
+      scancel({});
+    }
+    if (interrupted && since_s(cancel_at) > 120.0) {
+      std::cerr << "lunar-bench campaign: warning: Slurm job " << *job << " still in the queue 120 s after its "
+                << "cancel; not waiting for it\n";
+      break;
+    }
+    const CommandResult sq = run_command({"squeue", "-h", "-r", "-j", *job, "-o", "%K %T"}, sdir / "squeue.log", 60.0);
+    bool left_queue = false;
+    if (sq.code == 0) {
+      squeue_failing_since.reset();
+      q = parse_squeue(sq.output);
+      left_queue = q.empty();
+    } else if (sq.output.find("Invalid job id") != std::string::npos) {
+      left_queue = true;  // gone from the controller's memory: long finished
+    } else {
+      squeue_error = "squeue exit " + std::to_string(sq.code) + ": " + one_line_of(sq.output);
+      if (!squeue_failing_since) {
+        squeue_failing_since = Steady::now();
+        std::cerr << "lunar-bench campaign: warning: " << squeue_error << "; asking again\n";
+      } else if (since_s(*squeue_failing_since) > 300.0) {
+        std::cerr << "lunar-bench campaign: the Slurm controller did not answer for 300 s (" << squeue_error
+                  << "); cancelling job " << *job << "\n";
+        scancel({});
+        break;
+      }
+    }
+    bool any = false;
+    for (std::size_t k = 0; k < spec.tasks.size(); ++k) {
+      any = (!recorded[k] && gather(k)) || any;
+    }
+    if (left_queue) {
+      break;
+    }
+    if (!any) {
+      bar.update(tally_now(), q.running, since_s(t0), nullptr);
+    }
+    for (int i = 0; i < static_cast<int>(opts.slurm.poll_s / 0.05) && g_interrupt.load() == 0; ++i) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+  }
+  // The tasks that never wrote their end: what Slurm says of them.
+  for (std::size_t k = 0; k < spec.tasks.size(); ++k) {
+    if (gather(k) || interrupted) {
+      continue;
+    }
+    const std::string task_job = *job + "_" + std::to_string(k);
+    const CommandResult sc = run_command({"scontrol", "-o", "show", "job", task_job}, sdir / "scontrol.log", 60.0);
+    const std::optional<SlurmJobRecord> rec = sc.code == 0 ? parse_scontrol_job(sc.output) : std::nullopt;
+    std::string why = "Slurm task " + std::to_string(k) + " (job " + task_job + ") ended without its bench's end: ";
+    if (rec) {
+      why += rec->state + ", reason " + rec->reason + ", exit " + rec->exit_code +
+             (rec->node.empty() || rec->node == "(null)" ? std::string() : ", on " + rec->node);
+    } else if (!squeue_error.empty()) {
+      why += squeue_error;
+    } else {
+      why += "scontrol knows no more of it (" + one_line_of(sc.output) + ")";
+    }
+    why += "; its Slurm log ends: " + log_tail(sdir / ("task-" + std::to_string(k) + ".log"), 2);
+    recorded[k] = true;
+    const RunResult r = record(run_of_task[k], 255, why, 0.0);
+    bar.update(tally_now(), 0, since_s(t0), &r);
+  }
+  return interrupted;
+}
+
 }  // namespace
 
 int run_campaign(const CampaignOptions& opts) {
@@ -497,19 +770,25 @@ int run_campaign(const CampaignOptions& opts) {
     }
   }
   std::cerr << "campaign " << c.name << ": " << plans.size() << " runs (" << already << " done before, " << queue.size()
-            << " to fly), " << jobs << " at once, out " << out.string() << "\n";
+            << " to fly), "
+            << (opts.engine == "slurm"
+                    ? "on Slurm (" + (opts.jobs > 0 ? std::to_string(opts.jobs) : std::string("as many as it gives")) +
+                          " at once)"
+                    : std::to_string(jobs) + " at once")
+            << ", out " << out.string() << "\n";
   ProgressBar bar(opts.progress, static_cast<int>(plans.size()), already);
   const auto t0 = Steady::now();
   std::vector<Job> running;
   std::vector<bool> slot_busy(static_cast<std::size_t>(jobs), false);
   bool interrupted = false;
 
-  const auto finish_job = [&](Job& j, int code) {
-    const RunPlan& p = plans[static_cast<std::size_t>(j.run)];
+  // Judges a run whose bench ended and writes its result.json.
+  const RecordFn record = [&](int idx, int code, const std::string& runner_hint, double wall_s) {
+    const RunPlan& p = plans[static_cast<std::size_t>(idx)];
     const fs::path d = out / "runs" / p.id;
     const nlohmann::json summary = read_json(d / "run.json");
     const nlohmann::json digest = read_json(d / "out" / "digest.json");
-    std::string hint = j.hint;
+    std::string hint = runner_hint;
     if (hint.empty() && code >= 128) {
       hint = "the bench died of signal " + std::to_string(code - 128) + " (" + strsignal(code - 128) +
              "); its log ends: " + log_tail(d / "bench.log", 3);
@@ -517,7 +796,7 @@ int run_campaign(const CampaignOptions& opts) {
       hint = "the bench exited " + std::to_string(code) +
              " without a run summary; its log ends: " + log_tail(d / "bench.log", 3);
     }
-    RunResult r = judge_run(c, p, code, summary, digest, hint, since_s(j.started));
+    RunResult r = judge_run(c, p, code, summary, digest, hint, wall_s);
     // what each service applied (out/applied/SERVICE.json): every parameter must have reached it
     nlohmann::json applied = nlohmann::json::object();
     for (const char* service : {"plant", "imu", "guidance"}) {
@@ -539,10 +818,26 @@ int run_campaign(const CampaignOptions& opts) {
     results[static_cast<std::size_t>(p.index)] = r;
     finished[static_cast<std::size_t>(p.index)] = true;
     done_results.push_back(r);
+    return r;
+  };
+  const auto finish_job = [&](Job& j, int code) {
+    const RunResult r = record(j.run, code, j.hint, since_s(j.started));
     slot_busy[static_cast<std::size_t>(j.slot)] = false;
     bar.update(tally(done_results), static_cast<int>(running.size()) - 1, since_s(t0), &r);
   };
 
+  if (opts.engine == "slurm" && !queue.empty()) {
+    try {
+      interrupted = fly_on_slurm(
+          c, plans, queue, out, opts, bench, bar, [&] { return tally(done_results); }, record);
+    } catch (const std::exception& e) {
+      std::cerr << "lunar-bench campaign: " << e.what() << "\n";
+      sigaction(SIGINT, &old_int, nullptr);
+      sigaction(SIGTERM, &old_term, nullptr);
+      return kExitServiceFailed;
+    }
+    queue.clear();
+  }
   while (!queue.empty() || !running.empty()) {
     if (g_interrupt.load() != 0 && !interrupted) {
       interrupted = true;
@@ -561,24 +856,7 @@ int run_campaign(const CampaignOptions& opts) {
       const int slot = static_cast<int>(std::find(slot_busy.begin(), slot_busy.end(), false) - slot_busy.begin());
       fs::remove_all(d / "out", ec);
       fs::remove(d / "run.json", ec);
-      std::vector<std::string> argv = {bench,
-                                       "run",
-                                       (d / "scenario.yaml").string(),
-                                       opts.inprocess ? "--inprocess" : "--lockstep",
-                                       "--quiet",
-                                       "--out",
-                                       (d / "out").string(),
-                                       "--json",
-                                       (d / "run.json").string()};
-      if (!opts.inprocess) {
-        argv.insert(argv.end(), {"--no-live", "--domain", std::to_string(opts.domain_base + slot)});
-        if (!opts.profiles_file.empty()) {
-          argv.insert(argv.end(), {"--profiles", opts.profiles_file});
-        }
-      }
-      if (c.run_timeout_s > 0) {
-        argv.insert(argv.end(), {"--timeout-s", std::to_string(c.run_timeout_s)});
-      }
+      const std::vector<std::string> argv = bench_argv(bench, d, c, opts, std::to_string(opts.domain_base + slot));
       Job j;
       j.run = idx;
       j.slot = slot;
@@ -699,6 +977,12 @@ int run_campaign(const CampaignOptions& opts) {
     write_text(out / "report.html", report_html(c, reported, draw_plots(c, reported, out), wall_s));
     nlohmann::json stats = statistics(c, reported, wall_s, jobs, interrupted);
     stats["mode"] = opts.inprocess ? "inprocess" : "lockstep";
+    stats["engine"] = opts.engine;
+    if (opts.engine == "slurm") {
+      stats["jobs"] = opts.jobs > 0 ? nlohmann::json(opts.jobs) : nlohmann::json("as Slurm gives");
+      const std::string job_id = read_text(out / "slurm" / "job_id");
+      stats["slurm_job"] = job_id.substr(0, job_id.find('\n'));
+    }
     stats["refly"] = nlohmann::json::array();
     for (const RunResult& r : refly) {
       stats["refly"].push_back({{"run", r.id}, {"status", r.status}, {"failures", r.failures}, {"error", r.error}});
