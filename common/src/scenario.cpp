@@ -19,12 +19,19 @@ using yaml::Section;
 
 }  // namespace
 
-Scenario parse_scenario(const std::string& yaml_text, const std::string& file) {
+namespace {
+
+Scenario parse_scenario_unguarded(const std::string& yaml_text, const std::string& file) {
   const YAML::Node root = yaml::load_text(yaml_text, file);
   Scenario sc;
   sc.file = file;
   Section top(root, file, "");
   sc.name = top.text("name", "unnamed");
+  if (!yaml::valid_name(sc.name, 80)) {  // it names the run's output folder
+    top.fail("name", sc.name,
+             "must be 1 to 80 letters, digits, '_', '.' or '-', starting with a letter or digit (it names the "
+             "run's output folder)");
+  }
   sc.seed = top.uinteger("seed", 1);
   sc.duration_ns = std::llround(top.number("duration_s", 1200.0, 0.0, 86400.0, true) * 1e9);
   {
@@ -245,6 +252,12 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& file) {
              "must be a whole number of bus steps");
   }
   return sc;
+}
+
+}  // namespace
+
+Scenario parse_scenario(const std::string& yaml_text, const std::string& file) {
+  return yaml::guarded(file, [&] { return parse_scenario_unguarded(yaml_text, file); });
 }
 
 SiteConfig site_at(const Scenario& sc, std::int64_t t_ns) {

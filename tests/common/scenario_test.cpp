@@ -58,6 +58,25 @@ TEST(ScenarioTest, UnknownFieldsAndWrongTypesAreRejected) {
   EXPECT_NE(error_of("{{{").find("invalid YAML"), std::string::npos);
 }
 
+// A key yaml-cpp cannot read as a name (a list, a mapping) is the file's error with its line, at
+// the top level and in a section, never a yaml-cpp exception (which ended the bench with exit 3).
+TEST(ScenarioTest, AKeyThatIsNotAScalarIsTheFilesError) {
+  EXPECT_EQ(error_of("? [a, b]\n: 1\n"), "test.yaml: <key at line 2> = <a list>: a field's name must be a scalar");
+  EXPECT_EQ(error_of("vehicle:\n  ? {x: 1}\n  : 2\n"),
+            "test.yaml: vehicle.<key at line 3> = <a mapping>: a field's name must be a scalar");
+}
+
+// The name becomes the run's output folder (out/NAME): no path, no "..".
+TEST(ScenarioTest, TheNameCannotLeaveTheOutputFolder) {
+  for (const char* bad : {"../../evil", "a/b", ".hidden", "..", "with space"}) {
+    EXPECT_EQ(error_of(std::string("name: '") + bad + "'")
+                  .rfind(std::string("test.yaml: name = ") + bad + ": must be 1 to 80 letters, digits", 0),
+              0u)
+        << bad;
+  }
+  EXPECT_EQ(error_of("name: terminal-gate_2.b"), "");
+}
+
 TEST(ScenarioTest, DefaultsFillAbsentFields) {
   const Scenario sc = parse_scenario(with_flight("name: x\n"), "dir/x.yaml");
   EXPECT_EQ(sc.rates.imu_period_ns, 5'000'000);

@@ -3,6 +3,7 @@
 
 #include <chrono>
 #include <cstdlib>
+#include <fstream>
 
 #include "lunar/common/errors.hpp"
 #include "lunar/dds/endpoints.hpp"
@@ -131,10 +132,26 @@ TEST(DdsTest, DomainIdComesFromCliThenEnvironmentAndIsRangeChecked) {
   EXPECT_THROW(resolve_domain_id(233), ConfigError);
 }
 
+// The profiles are user input: bad ones are a ConfigError (exit 2), naming the file and the fault.
 TEST(DdsTest, MissingProfilesFileIsAClearError) {
   ParticipantOptions o = options("x");
   o.profiles_file = "/nonexistent/profiles.xml";
-  EXPECT_THROW(Participant p(o), DdsError);
+  try {
+    Participant p(o);
+    ADD_FAILURE() << "no error";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "DDS profiles /nonexistent/profiles.xml: cannot read the file (--profiles or $LUNAR_DDS_PROFILES)");
+  }
+  const std::string not_xml = ::testing::TempDir() + "/not-profiles.xml";
+  { std::ofstream(not_xml) << "this is not XML\n"; }
+  o.profiles_file = not_xml;
+  try {
+    Participant p(o);
+    ADD_FAILURE() << "no error";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(std::string(e.what()), "DDS profiles " + not_xml + ": not a Fast DDS XML profiles file");
+  }
 }
 
 }  // namespace

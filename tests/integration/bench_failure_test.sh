@@ -21,6 +21,30 @@ rc=0; out=$("$BIN/lunar-bench" run "$SC" --domain 999 2>&1) || rc=$?
 echo "$out" | grep -q -- "--domain" || fail "bad --domain message: $out"
 pass "bad option: $(echo "$out" | head -1)"
 
+# A missing profiles file, an output folder that cannot be made, a key that is not a name, a name
+# that would leave out/: exit 2 and one line naming the input (issue 15: these exited 3).
+check_bad() {  # check_bad WHAT EXPECTED-TEXT COMMAND...
+  local what=$1 want=$2 rc=0 out
+  shift 2
+  out=$("$@" 2>&1) || rc=$?
+  [ "$rc" = 2 ] || fail "$what: exit $rc: $out"
+  echo "$out" | grep -qF -- "$want" || fail "$what: message: $out"
+  [ "$(echo "$out" | wc -l)" = 1 ] || fail "$what: more than one line: $out"
+  pass "$what: $out"
+}
+check_bad "missing --profiles" "DDS profiles $WORK/none.xml: cannot read the file" \
+  "$BIN/lunar-bench" run "$SC" --quiet --no-live --domain "$(pick_domain 3)" --profiles "$WORK/none.xml" \
+  --out "$WORK/np"
+check_bad "unwritable --out" "--out /proc/lunar-out: cannot create or write it" \
+  "$BIN/lunar-bench" run "$SC" --inprocess --quiet --out /proc/lunar-out
+sed -e "s|^flight: ../flight/|flight: $HERE/flight/|" "$SC" > "$WORK/key.yaml"
+printf '? [a, b]\n: 1\n' >> "$WORK/key.yaml"
+check_bad "a key that is not a name" "key.yaml: <key at line $(($(wc -l < "$WORK/key.yaml") - 1))> = <a list>: a field's name must be a scalar" \
+  "$BIN/lunar-bench" run "$WORK/key.yaml" --inprocess --quiet --out "$WORK/key"
+sed -e "s|^flight: ../flight/|flight: $HERE/flight/|" -e 's|^name: .*|name: ../../evil|' "$SC" > "$WORK/name.yaml"
+check_bad "a name with a path" "name.yaml: name = ../../evil: must be 1 to 80 letters" \
+  "$BIN/lunar-bench" run "$WORK/name.yaml" --inprocess --quiet
+
 # CAN options without a CAN flight computer: one line naming the option and what it needs, exit 2.
 for opt in --board-emu --can-fd; do
   rc=0; out=$("$BIN/lunar-bench" run "$SC" "$opt" --quiet --out "$WORK/can-opt" 2>&1) || rc=$?

@@ -42,17 +42,20 @@ int resolve_domain_id(int cli_value) {
 
 Participant::Participant(const ParticipantOptions& opts) : name_(opts.name) {
   auto* factory = DomainParticipantFactory::get_instance();
+  // The profiles are the user's input (--profiles, $LUNAR_DDS_PROFILES): a file that is not there
+  // or not Fast DDS XML is a ConfigError (exit 2), not a middleware failure.
   if (!std::ifstream(opts.profiles_file)) {
-    throw DdsError("cannot read DDS profiles file " + opts.profiles_file);
+    throw ConfigError("DDS profiles " + (opts.profiles_file.empty() ? std::string("<none>") : opts.profiles_file) +
+                      ": cannot read the file (--profiles or $LUNAR_DDS_PROFILES)");
   }
   if (factory->load_XML_profiles_file(opts.profiles_file) != ReturnCode_t::RETCODE_OK) {
-    throw DdsError("cannot load DDS profiles file " + opts.profiles_file);
+    throw ConfigError("DDS profiles " + opts.profiles_file + ": not a Fast DDS XML profiles file");
   }
   // The profile's QoS with the process's name announced in discovery (tools and tests tell the
   // participants apart by it).
   eprosima::fastdds::dds::DomainParticipantQos qos;
   if (factory->get_participant_qos_from_profile(opts.profile, qos) != ReturnCode_t::RETCODE_OK) {
-    throw DdsError("no participant profile " + opts.profile + " in " + opts.profiles_file);
+    throw ConfigError("DDS profiles " + opts.profiles_file + ": no participant profile " + opts.profile);
   }
   qos.name(opts.name);
   participant_ = factory->create_participant(opts.domain_id, qos);

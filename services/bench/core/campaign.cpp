@@ -29,15 +29,7 @@ constexpr int kMaxRuns = 100'000;
 
 /// A name of a campaign or case: 1 to max_len letters, digits, '_', '.' or '-', starting with a
 /// letter or digit (it names folders).
-bool valid_name(const std::string& s, std::size_t max_len) {
-  const auto alnum = [](char ch) {
-    return (ch >= 'a' && ch <= 'z') || (ch >= 'A' && ch <= 'Z') || (ch >= '0' && ch <= '9');
-  };
-  if (s.empty() || s.size() > max_len || !alnum(s.front())) {
-    return false;
-  }
-  return std::all_of(s.begin(), s.end(), [&](char ch) { return alnum(ch) || ch == '_' || ch == '.' || ch == '-'; });
-}
+using lunar::yaml::valid_name;
 
 /// SECTION.FIELD, optionally after "flight.": the section [a-z_]+, the field [A-Za-z0-9_]+.
 bool valid_field_path(std::string path) {
@@ -357,8 +349,10 @@ Campaign load_campaign(const std::string& path, std::vector<RunPlan>* plans) {
   return parse_campaign(ss.str(), path, dir.string(), plans);
 }
 
-Campaign parse_campaign(const std::string& yaml_text, const std::string& file, const std::string& dir,
-                        std::vector<RunPlan>* plans) {
+namespace {
+
+Campaign parse_campaign_unguarded(const std::string& yaml_text, const std::string& file, const std::string& dir,
+                                  std::vector<RunPlan>* plans) {
   Campaign c;
   c.file = file;
   c.dir = dir;
@@ -600,6 +594,13 @@ Campaign parse_campaign(const std::string& yaml_text, const std::string& file, c
     *plans = std::move(planned);
   }
   return c;
+}
+
+}  // namespace
+
+Campaign parse_campaign(const std::string& yaml_text, const std::string& file, const std::string& dir,
+                        std::vector<RunPlan>* plans) {
+  return lunar::yaml::guarded(file, [&] { return parse_campaign_unguarded(yaml_text, file, dir, plans); });
 }
 
 std::vector<RunPlan> plan_runs(const Campaign& c) {

@@ -519,7 +519,12 @@ RunSummary begin_summary(const RunOptions& opts, const Scenario& sc) {
   s.scenario = sc.name;
   s.scenario_file = opts.scenario_file;
   s.out_dir = opts.out_dir.empty() ? "out/" + sc.name : opts.out_dir;
-  fs::create_directories(fs::path(s.out_dir) / "logs");
+  std::error_code ec;
+  fs::create_directories(fs::path(s.out_dir) / "logs", ec);
+  if (ec || ::access(s.out_dir.c_str(), W_OK) != 0) {
+    throw ConfigError((opts.out_dir.empty() ? "the output folder " : "--out ") + s.out_dir +
+                      ": cannot create or write it" + (ec ? ": " + ec.message() : std::string()));
+  }
   return s;
 }
 

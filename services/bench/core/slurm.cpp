@@ -160,7 +160,8 @@ std::optional<std::string> parse_sbatch_job_id(const std::string& out) {
   while (!line.empty() && (line.back() == ' ' || line.back() == '\r')) {
     line.pop_back();
   }
-  if (line.empty() || line.size() > 18 || !std::all_of(line.begin(), line.end(), [](char c) { return c >= '0' && c <= '9'; })) {
+  if (line.empty() || line.size() > 18 ||
+      !std::all_of(line.begin(), line.end(), [](char c) { return c >= '0' && c <= '9'; })) {
     return std::nullopt;
   }
   return line;

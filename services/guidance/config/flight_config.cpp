@@ -165,11 +165,12 @@ Config parse(const std::string& text, const std::string& file, const Config& def
 }  // namespace
 
 Config parse_flight_config(const std::string& yaml_text, const std::string& file, const Config& base) {
-  return parse(yaml_text, file, base, 0);
+  return yaml::guarded(file, [&] { return parse(yaml_text, file, base, 0); });
 }
 
 Config load_flight_config(const std::string& path) {
-  return parse(read_file(path, "flight configuration"), path, Config{}, 0);
+  const std::string text = read_file(path, "flight configuration");
+  return yaml::guarded(path, [&] { return parse(text, path, Config{}, 0); });
 }
 
 std::map<std::string, double> flight_values(const Config& cfg) {

@@ -30,6 +30,11 @@ std::string error_of(const std::string& text) {
 const char* kBase = "name: t\nbase: ../scenarios/terminal-gate.yaml\n";
 
 TEST(CampaignTest, BadFilesSayTheFileTheFieldTheValueAndTheBound) {
+  // a key that is not a name, at the top and in a list's entry: the file's error, with its line
+  EXPECT_EQ(error_of(std::string(kBase) + "? [a]\n: 1\n"),
+            "test.yaml: <key at line 3> = <a list>: a field's name must be a scalar");
+  EXPECT_EQ(error_of(std::string(kBase) + "sweep:\n  - {? [x] : 1}\n"),
+            "test.yaml: sweep[0].<key at line 4> = <a list>: a field's name must be a scalar");
   EXPECT_EQ(error_of("name: ../x\nbase: ../scenarios/terminal-gate.yaml\n").rfind("test.yaml: name = ../x: must be", 0),
             0u);
   EXPECT_NE(error_of("name: t\nbase: nope.yaml\n").find("base = nope.yaml: no such scenario file"), std::string::npos);

@@ -34,13 +34,13 @@ SlurmArraySpec two_tasks() {
 TEST(SlurmTest, TheArrayDeclaresItsTasksAndTheirResources) {
   const std::string s = slurm_array_script(two_tasks());
   EXPECT_EQ(s.rfind("#!/bin/sh\n", 0), 0u);
-  for (const char* line : {"#SBATCH --job-name=lunar-smoke\n", "#SBATCH --array=0-1%4\n", "#SBATCH --ntasks=1\n",
-                           "#SBATCH --cpus-per-task=2\n", "#SBATCH --mem=1500M\n", "#SBATCH --partition=bench\n",
-                           "#SBATCH --output=/shared/out/slurm/task-%a.log\n",
-                           // the longest limit (1210.5 s), timeout's 10 s and a minute: 22 minutes
-                           "#SBATCH --time=22\n", "domain=$((200 + k % 33))\n",
-                           "set -- '/opt/lunar-bench' 'run' '--domain' \"$domain\"\n", "run='/shared/out/runs/it'\\''s'\n",
-                           "limit_s=1211\n", "timeout -k 10 \"$limit_s\" \"$@\""}) {
+  for (const char* line :
+       {"#SBATCH --job-name=lunar-smoke\n", "#SBATCH --array=0-1%4\n", "#SBATCH --ntasks=1\n",
+        "#SBATCH --cpus-per-task=2\n", "#SBATCH --mem=1500M\n", "#SBATCH --partition=bench\n",
+        "#SBATCH --output=/shared/out/slurm/task-%a.log\n",
+        // the longest limit (1210.5 s), timeout's 10 s and a minute: 22 minutes
+        "#SBATCH --time=22\n", "domain=$((200 + k % 33))\n", "set -- '/opt/lunar-bench' 'run' '--domain' \"$domain\"\n",
+        "run='/shared/out/runs/it'\\''s'\n", "limit_s=1211\n", "timeout -k 10 \"$limit_s\" \"$@\""}) {
     EXPECT_NE(s.find(line), std::string::npos) << line << " not in\n" << s;
   }
   // the domain's lock only where a task flies on a domain
@@ -103,9 +103,7 @@ TEST(SlurmTest, ATaskRunsItsCommandAndWritesItsEnd) {
   s.domain_span = 2;
   s.tasks = {{"0000", (dir / "run0").string(), {"/bin/sh", "-c", "exit 9"}, 5.0},
              {"0001", (dir / "run1").string(), {"/bin/sh", "-c", "echo flying on $0; exit 3", kSlurmDomainWord}, 5.0}};
-  {
-    std::ofstream(dir / "array.sh") << slurm_array_script(s);
-  }
+  { std::ofstream(dir / "array.sh") << slurm_array_script(s); }
   const std::string cmd = "cd " + dir.string() + " && TMPDIR=" + dir.string() +
                           " SLURM_ARRAY_TASK_ID=1 SLURM_ARRAY_JOB_ID=77 /bin/sh array.sh";
   const int rc = std::system(cmd.c_str());
@@ -127,7 +125,8 @@ TEST(SlurmTest, ATaskRunsItsCommandAndWritesItsEnd) {
   EXPECT_FALSE(end->node.empty());
   EXPECT_FALSE(fs::exists(dir / "run0" / "slurm-task.txt"));  // task 0 did not run
   // a task id the array does not have
-  const int bad = std::system(("cd " + dir.string() + " && SLURM_ARRAY_TASK_ID=2 /bin/sh array.sh 2>/dev/null").c_str());
+  const int bad =
+      std::system(("cd " + dir.string() + " && SLURM_ARRAY_TASK_ID=2 /bin/sh array.sh 2>/dev/null").c_str());
   EXPECT_EQ(WEXITSTATUS(bad), 2);
   fs::remove_all(dir);
 }

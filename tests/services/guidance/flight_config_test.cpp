@@ -70,6 +70,9 @@ TEST(FlightConfigTest, BadFieldsNameFileFieldValueAndBound) {
   // Cross-field: a minimum thrust the terminal descent cannot fly under.
   EXPECT_EQ(error_of("vehicle: {max_thrust_N: 200000}"),
             "f.yaml: vehicle.throttle_min: the minimum thrust cannot be held near touchdown");
+  // a key that is not a name: the file's error with its line, not a yaml-cpp exception
+  EXPECT_EQ(error_of("guidance:\n  ? [a]\n  : 1\n"),
+            "f.yaml: guidance.<key at line 2> = <a list>: a field's name must be a scalar");
 }
 
 TEST(FlightConfigTest, UnknownFieldsAndTruthFieldsAreRejected) {

@@ -34,6 +34,17 @@ class Section {
     if (node_ && !node_.IsNull() && !node_.IsMap()) {
       fail(path_.empty() ? "(top level)" : path_, "<not a mapping>", "must be a mapping of fields");
     }
+    // A key yaml-cpp cannot compare with a field's name (a list, a mapping, null) would throw
+    // from every look-up: it is the file's error, named by its line.
+    if (node_ && node_.IsMap()) {
+      for (const auto& kv : node_) {
+        if (!kv.first.IsScalar()) {
+          fail(field("<key at line " + std::to_string(kv.first.Mark().line + 1) + ">"),
+               kv.first.IsSequence() ? "<a list>" : (kv.first.IsMap() ? "<a mapping>" : "<null>"),
+               "a field's name must be a scalar");
+        }
+      }
+    }
   }
 
   [[noreturn]] void fail(const std::string& field, const std::string& value, const std::string& bound) const {
@@ -183,6 +194,35 @@ inline void check_multiple(const Section& s, const std::string& field, std::int6
     s.fail(field, std::to_string(1e9 / static_cast<double>(period_ns)) + " Hz",
            "period must be a whole multiple of the " + base_name + " (" + std::to_string(base_ns) + " ns)");
   }
+}
+
+/// Runs a parser, any yaml-cpp exception it lets out (a conversion the checks above do not guard)
+/// becoming the file's ConfigError with its line: bad input never ends as a crash or exit 3.
+template <class F>
+auto guarded(const std::string& file, F&& parse) -> decltype(parse()) {
+  try {
+    return parse();
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(file + ": line " + std::to_string(e.mark.line + 1) + ", column " +
+                      std::to_string(e.mark.column + 1) + ": " + e.msg);
+  }
+}
+
+/// A name that may become a folder's (an output folder, a job's): letters, digits, '_', '.', '-',
+/// starting with a letter or digit (so never "..", never a path), at most max_len characters.
+inline bool valid_name(const std::string& s, std::size_t max_len) {
+  const auto alnum = [](char ch) {
+    return (ch >= 'a' && ch <= 'z') || (ch >= 'A' && ch <= 'Z') || (ch >= '0' && ch <= '9');
+  };
+  if (s.empty() || s.size() > max_len || !alnum(s.front())) {
+    return false;
+  }
+  for (const char ch : s) {
+    if (!alnum(ch) && ch != '_' && ch != '.' && ch != '-') {
+      return false;
+    }
+  }
+  return true;
 }
 
 /// Parses YAML text; a syntax error becomes one line with the file and line number.
