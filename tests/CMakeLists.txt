@@ -219,6 +219,16 @@ set_tests_properties(integration.campaign PROPERTIES LABELS integration RESOURCE
 if(LUNAR_FLIGHT_BIN_DIR)
   set_tests_properties(integration.campaign PROPERTIES FIXTURES_REQUIRED flight_bin)
 endif()
+# A service stopped (SIGSTOP) in a lockstep flight: named as stalled, everything stopped, exit 3,
+# the recording complete; each of the four services in turn.
+add_test(NAME integration.stall
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/stall_test.sh ${flight_bin}
+          ${CMAKE_CURRENT_BINARY_DIR}/integration-stall ${LUNAR_SOURCE_DIR})
+set_tests_properties(integration.stall PROPERTIES LABELS integration RESOURCE_LOCK dds_shm TIMEOUT 400
+                     ENVIRONMENT "${LUNAR_TEST_ENV}")
+if(LUNAR_FLIGHT_BIN_DIR)
+  set_tests_properties(integration.stall PROPERTIES FIXTURES_REQUIRED flight_bin)
+endif()
 # lunar-bench campaign --engine slurm on a one-node Slurm cluster it starts (munge, slurmctld,
 # slurmd; stopped by pid): the local engine's results, --resume, a crash and a cancelled task, SIGINT.
 add_test(NAME integration.slurm

@@ -61,6 +61,10 @@ int main(int argc, char** argv) {
   run->add_option("--lockstep-timeout-s", opts.lockstep_timeout_s,
                   "lockstep: the plant's wait for a step's answers before the run is called stalled (default 15 s)")
       ->check(CLI::Range(0.1, 3600.0));
+  run->add_option("--heartbeat-timeout-s", opts.heartbeat_timeout_s,
+                  "a service whose heartbeats stop this long while others' go on is stalled: the run ends failed "
+                  "naming it (default 3 s)")
+      ->check(CLI::Range(0.5, 3600.0));
   auto* live_port = run->add_option("--live-port", opts.live_port,
                                     "the monitor's live stream (Foxglove WebSocket) port on 127.0.0.1; 0: a free one "
                                     "(default 8765, a free one when taken)")

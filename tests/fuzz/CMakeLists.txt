@@ -3,19 +3,20 @@
 # clang-14 and libclang-rt-14-dev). Without clang++-14 their tests fail.
 find_program(LUNAR_CLANGXX_FUZZ clang++-14)
 
-# lunar_add_fuzz(NAME n SOURCES ... INCLUDES ... DEPENDS ... LIBS ... SECONDS s): builds n from
+# lunar_add_fuzz(NAME n SOURCES ... INCLUDES ... DEFINES ... DEPENDS ... LIBS ... SECONDS s): builds n from
 # n.cpp and SOURCES, and the test fuzz.<n without _fuzz> runs it for s seconds from corpus/<that>.
 function(lunar_add_fuzz)
-  cmake_parse_arguments(ARG "" "NAME;SECONDS" "SOURCES;INCLUDES;DEPENDS;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "" "NAME;SECONDS" "SOURCES;INCLUDES;DEFINES;DEPENDS;LIBS" ${ARGN})
   string(REGEX REPLACE "_fuzz$" "" short ${ARG_NAME})
   set(bin ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}/${ARG_NAME})
   set(inputs ${CMAKE_CURRENT_SOURCE_DIR}/${ARG_NAME}.cpp ${ARG_SOURCES})
   if(LUNAR_CLANGXX_FUZZ)
     list(TRANSFORM ARG_INCLUDES PREPEND "-I")
+    list(TRANSFORM ARG_DEFINES PREPEND "-D")
     add_custom_command(OUTPUT ${bin}
       COMMAND ${LUNAR_CLANGXX_FUZZ} -std=c++20 -O1 -g -fno-omit-frame-pointer
               -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined
-              ${ARG_INCLUDES} ${inputs} ${ARG_LIBS} -o ${bin}
+              ${ARG_DEFINES} ${ARG_INCLUDES} ${inputs} ${ARG_LIBS} -o ${bin}
       DEPENDS ${inputs} ${ARG_DEPENDS}
       COMMENT "clang++-14 -fsanitize=fuzzer,address,undefined: ${ARG_NAME}"
       VERBATIM)
@@ -46,3 +47,26 @@ lunar_add_fuzz(NAME mcap_read_fuzz SECONDS 20
   DEPENDS ${CMAKE_SOURCE_DIR}/common/include/lunar/common/mcap_reader.hpp ${CMAKE_SOURCE_DIR}/common/src/mcap_records.hpp
           ${CMAKE_SOURCE_DIR}/services/monitor/core/include/lunar/monitor/omgidl.hpp
   LIBS -lz -lzstd)
+
+# The parsers of the bench's input files: scenario, flight configuration (with its base files from
+# deploy/flight) and campaign (with its base scenarios, every run planned), the first byte choosing
+# which; the seeds are the shipped files of deploy/.
+file(GLOB parse_headers ${CMAKE_SOURCE_DIR}/common/include/lunar/common/*.hpp
+     ${CMAKE_SOURCE_DIR}/services/guidance/core/include/lunar/guidance/*.hpp
+     ${CMAKE_SOURCE_DIR}/services/guidance/config/include/lunar/guidance/*.hpp
+     ${CMAKE_SOURCE_DIR}/services/bench/core/include/lunar/bench/campaign.hpp)
+file(GLOB guidance_sources ${CMAKE_SOURCE_DIR}/services/guidance/core/*.cpp)
+file(GLOB descent_sources ${CMAKE_SOURCE_DIR}/common/descent/src/*.cpp)
+file(GLOB common_core_sources ${CMAKE_SOURCE_DIR}/common/core/src/*.cpp)
+lunar_add_fuzz(NAME config_parse_fuzz SECONDS 25
+  SOURCES ${CMAKE_SOURCE_DIR}/common/src/scenario.cpp ${CMAKE_SOURCE_DIR}/services/guidance/config/flight_config.cpp
+          ${CMAKE_SOURCE_DIR}/services/bench/core/campaign.cpp ${guidance_sources} ${descent_sources}
+          ${common_core_sources}
+  INCLUDES ${CMAKE_SOURCE_DIR}/common/include ${CMAKE_SOURCE_DIR}/common/core/include
+           ${CMAKE_SOURCE_DIR}/common/descent/include ${CMAKE_SOURCE_DIR}/services/guidance/core/include
+           ${CMAKE_SOURCE_DIR}/services/guidance/config/include ${CMAKE_SOURCE_DIR}/services/bench/core/include
+           ${EIGEN3_INCLUDE_DIR}
+  DEFINES LUNAR_FUZZ_CAMPAIGN_DIR="${CMAKE_SOURCE_DIR}/deploy/campaigns"
+          LUNAR_FUZZ_FLIGHT_DIR="${CMAKE_SOURCE_DIR}/deploy/flight"
+  DEPENDS ${parse_headers}
+  LIBS -lyaml-cpp)

@@ -27,7 +27,7 @@ vm_wait_rx vcan1 "$before" 30
 fly() {
   "$B/lunar-bench" run "$S/tests/hil/scenarios/terminal-faults.yaml" --guidance can:vcan0 --board-emu \
     --board-can vcan1 --bin-dir "$B" --profiles "$S/deploy/profiles/lunar.xml" --out "$O/can" --json "$O/can.json" \
-    --quiet --domain 8 --timeout-s 3000 --discovery-timeout-s 300 --lockstep-timeout-s 300 > "$O/bench.log" 2>&1
+    --quiet --domain 8 --timeout-s 3000 --discovery-timeout-s 300 --lockstep-timeout-s 300 --heartbeat-timeout-s 120 > "$O/bench.log" 2>&1
 }
 vm_check "20 s over CAN through the fault gateway (no touchdown expected)" fly
 tail -20 "$O/bench.log"

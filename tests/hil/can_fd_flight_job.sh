@@ -15,7 +15,7 @@ O=$VM_OUT
 fly() {
   "$B/lunar-bench" run "$S/tests/hil/scenarios/terminal.yaml" --guidance can:vcan0 --board-emu --can-fd \
     --bin-dir "$B" --profiles "$S/deploy/profiles/lunar.xml" --out "$O/can" --json "$O/can.json" --quiet --domain 9 \
-    --timeout-s 3000 --discovery-timeout-s 300 --lockstep-timeout-s 300 > "$O/bench.log" 2>&1
+    --timeout-s 3000 --discovery-timeout-s 300 --lockstep-timeout-s 300 --heartbeat-timeout-s 120 > "$O/bench.log" 2>&1
 }
 vm_check "terminal descent over CAN FD (bridge and board emulator with --fd on vcan0) lands" fly
 tail -20 "$O/bench.log"

@@ -28,7 +28,7 @@ vm_check "a DDS discovery probe listens on the run's domain" probe
 fly() {
   "$B/lunar-bench" run "$S/tests/hil/scenarios/terminal.yaml" --guidance can:vcan0 --board-emu --bin-dir "$B" \
     --profiles "$S/deploy/profiles/lunar.xml" --out "$O/can" --json "$O/can.json" --quiet --domain 7 \
-    --timeout-s 3000 --discovery-timeout-s 300 --lockstep-timeout-s 300 > "$O/bench.log" 2>&1
+    --timeout-s 3000 --discovery-timeout-s 300 --lockstep-timeout-s 300 --heartbeat-timeout-s 120 > "$O/bench.log" 2>&1
 }
 vm_check "terminal descent over CAN (bridge and board emulator on vcan0) lands" fly
 tail -20 "$O/bench.log"

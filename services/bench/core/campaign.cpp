@@ -278,7 +278,7 @@ struct Resolver {
     text += out.c_str();
     text += "\n";
     try {
-      (void)parse_scenario(text, c.file + " run " + id);
+      (void)parse_scenario(text, c.file + ": run " + id);
     } catch (const ConfigError& e) {
       std::string vals;
       for (const auto& [field, value] : params) {

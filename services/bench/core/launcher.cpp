@@ -8,6 +8,7 @@
 
 #include <cerrno>
 #include <cstring>
+#include <fstream>
 
 extern char** environ;
 
@@ -70,7 +71,23 @@ std::optional<int> PosixLauncher::poll(pid_t pid) {
   return code;
 }
 
+bool PosixLauncher::stopped(pid_t pid) {
+  std::ifstream stat("/proc/" + std::to_string(pid) + "/stat");
+  std::string text;
+  std::getline(stat, text);
+  // pid (comm) STATE ...: the comm may hold spaces and parentheses, the state follows the last ')'
+  const std::size_t close = text.rfind(')');
+  return close != std::string::npos && close + 2 < text.size() && (text[close + 2] == 'T' || text[close + 2] == 't');
+}
+
+void PosixLauncher::resume(pid_t pid) {
+  ::kill(pid, SIGCONT);
+}
+
 void PosixLauncher::terminate(pid_t pid) {
+  // A stopped process (SIGSTOP, a stall) handles SIGTERM only once it runs again: continued, it
+  // stops cleanly (the monitor closes its recording).
+  ::kill(pid, SIGCONT);
   ::kill(pid, SIGTERM);
 }
 void PosixLauncher::kill(pid_t pid) {
@@ -146,7 +163,6 @@ std::map<pid_t, int> stop_all(ProcessLauncher& launcher, const std::vector<pid_t
 
 #include <algorithm>
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <optional>
 #include <set>

@@ -220,9 +220,56 @@ class Supervisor {
   void drain_heartbeats() {
     heartbeats_.clear();
     transport_.poll_heartbeats(heartbeats_);
+    const double now_s = clock_.now_s();
     for (auto& h : heartbeats_) {
       last_hb_[h.process] = h;
+      heard_at_s_[h.process] = now_s;
     }
+  }
+
+  /// "lunar-NAME (pid P) stalled: ..." for the DDS service whose heartbeats stopped first, for
+  /// longer than --heartbeat-timeout-s while another service's go on (a bench that itself fell
+  /// behind sees every heartbeat late, and blames none), else "". A stopped or hung process
+  /// sends none; a service waiting in lockstep still does (every 250 ms).
+  std::string stalled_service() {
+    const double now_s = clock_.now_s();
+    const double limit_s = opts_.heartbeat_timeout_s;
+    const bool any_fresh = std::any_of(heard_at_s_.begin(), heard_at_s_.end(),
+                                       [&](const auto& kv) { return now_s - kv.second < limit_s / 2; });
+    if (!any_fresh) {
+      return "";
+    }
+    // A silent one the kernel says is stopped, else the one silent longest: a stalled sensor
+    // emulator soon blocks the plant's writes, and the plant's heartbeats stop with its.
+    const Service* oldest = nullptr;
+    double oldest_s = now_s - limit_s;
+    bool oldest_stopped = false;
+    for (const auto& sv : services_) {
+      const auto at = heard_at_s_.find(sv.name);
+      if (!sv.dds || at == heard_at_s_.end() || at->second >= now_s - limit_s) {
+        continue;
+      }
+      const bool is_stopped = launcher_.stopped(pids_[sv.name]);
+      if ((is_stopped && !oldest_stopped) || (is_stopped == oldest_stopped && at->second < oldest_s) ||
+          oldest == nullptr) {
+        oldest = &sv;
+        oldest_s = at->second;
+        oldest_stopped = is_stopped;
+      }
+    }
+    if (oldest != nullptr) {
+      const ServiceHeartbeat& h = last_hb_.at(oldest->name);
+      char text[160];
+      std::snprintf(text, sizeof text,
+                    "no heartbeat for %.1f s (--heartbeat-timeout-s %.1f); its last at sim t = %.3f s",
+                    now_s - oldest_s, limit_s, ns_to_s(h.sim_time_ns));
+      if (oldest_stopped) {
+        launcher_.resume(pids_[oldest->name]);  // the run is over; continued, it can stop cleanly
+      }
+      return "lunar-" + oldest->name + " (pid " + std::to_string(pids_[oldest->name]) + ") stalled: " + text +
+             (oldest_stopped ? "; the process is stopped (SIGSTOP)" : "") + "; see " + log_path(oldest->name);
+    }
+    return "";
   }
 
   /// "lunar-NAME (pid P) died with exit code C; see LOG" for the first service that exited, else "".
@@ -360,8 +407,11 @@ class Supervisor {
       }
       for (const auto& [n, h] : last_hb_) {
         if (h.state == ServiceState::kFailed && e.message.empty()) {
-          e.message = "lunar-" + n + " failed: " + h.info;
+          e.message = "lunar-" + n + " failed: " + (h.info.empty() ? std::string("(it gave no reason)") : h.info);
         }
+      }
+      if (const std::string st = stalled_service(); !st.empty() && e.message.empty()) {
+        e.message = st;
       }
       if (!e.message.empty()) {
         e.verdict = Verdict::kFailed;
@@ -495,6 +545,7 @@ class Supervisor {
   std::vector<pid_t> all_;
   std::vector<ServiceHeartbeat> heartbeats_;
   std::map<std::string, ServiceHeartbeat> last_hb_;
+  std::map<std::string, double> heard_at_s_;  ///< the bench's clock when each was last heard [s]
   TruthProgress last_truth_;
   std::optional<Touchdown> touchdown_;
   std::int64_t end_ns_ = 0;  ///< the plant's last instant, from its end report

@@ -36,6 +36,9 @@ Config parse(const std::string& text, const std::string& file, const Config& def
       top.fail("base", base, "at most " + std::to_string(kMaxBaseDepth) + " levels of base files (a cycle?)");
     }
     const std::filesystem::path p = std::filesystem::path(file).parent_path() / base;
+    if (!std::ifstream(p)) {
+      top.fail("base", base, "no such flight configuration file (" + p.string() + ")");
+    }
     c = parse(read_file(p.string(), "base flight configuration named by " + file), p.string(), defaults, depth + 1);
   }
   {

@@ -13,6 +13,7 @@
 #include "lunar/dds/shutdown.hpp"
 #include "lunar/guidance/flight_config.hpp"
 #include "lunar/guidance/guidance_core.hpp"
+#include "lunar/guidance/intake.hpp"
 #include "lunar/guidance/msg_conversions.hpp"
 
 namespace lunar::guidance {
@@ -113,10 +114,10 @@ int run_guidance_node(const dds::ServiceOptions& opts) {
   };
 
   Inputs in;
-  std::int64_t t_g = 0;          // next guidance cycle
-  std::int64_t imu_done_ns = 0;  // newest IMU stamp taken into a cycle
-  std::int64_t newest_alt_ns = 0;
-  std::int64_t newest_vel_ns = 0;
+  std::int64_t t_g = 0;           // next guidance cycle
+  std::int64_t imu_done_ns = -1;  // newest IMU stamp taken into a cycle (-1: none yet)
+  std::int64_t newest_alt_ns = -1;
+  std::int64_t newest_vel_ns = -1;
   std::uint32_t cmd_seq = 0;
   std::uint32_t nav_seq = 0;
   std::uint32_t status_seq = 0;
@@ -126,28 +127,65 @@ int run_guidance_node(const dds::ServiceOptions& opts) {
   msg::AltimeterSample alt_msg;
   msg::VelocimeterSample vel_msg;
 
-  // Moves the samples stamped <= t_g into the cycle's inputs; true when the cycle may run.
+  // A sample taken off its queue for no cycle (intake.hpp): counted by the core, the first logged.
+  std::uint64_t rejected_intake = 0;
+  const auto reject = [&](const char* topic, std::int64_t t_sample_ns, SampleIntake why) {
+    core.reject_sample();
+    if (++rejected_intake <= 10) {
+      spdlog::warn(
+          "{} stamped t = {} ns rejected at the cycle of t = {} ns: {}{}", topic, t_sample_ns, t_g,
+          why == SampleIntake::kRejectFuture ? "more than 1 s ahead of the cycle" : "not after the newest sample taken",
+          rejected_intake == 10 ? " (further rejections are counted, not logged)" : "");
+    }
+  };
+  // Moves the samples stamped <= t_g into the cycle's inputs (a sample that can never be taken
+  // leaves the head of its queue, rejected); true when the cycle may run.
   const auto gather = [&]() -> bool {
-    while (imu_r.peek(imu_msg) && imu_msg.header().sim_time_ns() <= t_g) {
+    while (imu_r.peek(imu_msg)) {
+      const std::int64_t ts = imu_msg.header().sim_time_ns();
+      const SampleIntake v = classify_sample(ts, t_g, imu_done_ns);
+      if (v == SampleIntake::kLater) {
+        break;
+      }
       imu_r.pop(imu_msg);
+      if (v != SampleIntake::kTake) {
+        reject("ImuSample", ts, v);
+        continue;
+      }
       if (in.imu_count < kMaxImuPerCycle) {
         in.imu[in.imu_count++] = to_core(imu_msg);
       } else {
         ++errors;
       }
-      imu_done_ns = imu_msg.header().sim_time_ns();
+      imu_done_ns = ts;
     }
-    while (alt_r.peek(alt_msg) && alt_msg.header().sim_time_ns() <= t_g) {
+    while (alt_r.peek(alt_msg)) {
+      const std::int64_t ts = alt_msg.header().sim_time_ns();
+      const SampleIntake v = classify_sample(ts, t_g, newest_alt_ns);
+      if (v == SampleIntake::kLater) {
+        break;
+      }
       alt_r.pop(alt_msg);
-      in.altimeter =
-          AltimeterInput{alt_msg.header().sim_time_ns(), alt_msg.range_m(), alt_msg.valid(), alt_msg.contact()};
-      newest_alt_ns = alt_msg.header().sim_time_ns();
+      if (v != SampleIntake::kTake) {
+        reject("AltimeterSample", ts, v);
+        continue;
+      }
+      in.altimeter = AltimeterInput{ts, alt_msg.range_m(), alt_msg.valid(), alt_msg.contact()};
+      newest_alt_ns = ts;
     }
-    while (vel_r.peek(vel_msg) && vel_msg.header().sim_time_ns() <= t_g) {
+    while (vel_r.peek(vel_msg)) {
+      const std::int64_t ts = vel_msg.header().sim_time_ns();
+      const SampleIntake v = classify_sample(ts, t_g, newest_vel_ns);
+      if (v == SampleIntake::kLater) {
+        break;
+      }
       vel_r.pop(vel_msg);
-      in.velocimeter =
-          VelocimeterInput{vel_msg.header().sim_time_ns(), vec_from_array(vel_msg.v_rel_B_mps()), vel_msg.valid()};
-      newest_vel_ns = vel_msg.header().sim_time_ns();
+      if (v != SampleIntake::kTake) {
+        reject("VelocimeterSample", ts, v);
+        continue;
+      }
+      in.velocimeter = VelocimeterInput{ts, vec_from_array(vel_msg.v_rel_B_mps()), vel_msg.valid()};
+      newest_vel_ns = ts;
     }
     const bool imu_ok = !sched.imu_due(t_g) || imu_done_ns >= t_g;
     if (opts.realtime) {

@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -240,12 +241,24 @@ int run_plant_node(const dds::ServiceOptions& opts) {
         // integrates past it; the sensors and the rest of the bus steps run ahead freely.
         if (sched.guidance_due(t_k)) {
           cmd_r.wake_from(t_k);
-          const auto w = lockstep.await(
-              [&] {
-                drain();
-                return last_cmd_ns >= t_k;
-              },
-              lockstep_timeout);
+          // In slices, the heartbeat ticking between them: a plant waiting on a stalled flight
+          // computer is alive, and the bench names the stalled one, not the plant.
+          const auto wait_until = std::chrono::steady_clock::now() + lockstep_timeout;
+          auto w = dds::Lockstep::Wait::kTimedOut;
+          while (true) {
+            const auto left =
+                std::chrono::duration_cast<std::chrono::nanoseconds>(wait_until - std::chrono::steady_clock::now());
+            w = lockstep.await(
+                [&] {
+                  drain();
+                  return last_cmd_ns >= t_k;
+                },
+                std::clamp(left, std::chrono::nanoseconds(0), std::chrono::nanoseconds(200ms)));
+            if (w != dds::Lockstep::Wait::kTimedOut || left <= std::chrono::nanoseconds(200ms)) {
+              break;
+            }
+            heartbeat.tick(steps, overruns, errors + late_samples, t_k);
+          }
           if (w == dds::Lockstep::Wait::kTimedOut) {
             const std::string who = "ThrustCommand from the flight computer (lunar-guidance or lunar-can-bridge)";
             spdlog::error("lockstep stalled at step {} (t = {} ns): no {} within {} s", steps, t_k, who,

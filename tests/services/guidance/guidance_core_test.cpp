@@ -2,10 +2,15 @@
 
 #include <gtest/gtest.h>
 
+#include <deque>
+#include <limits>
+#include <vector>
+
 #include "../../support/flight.hpp"
 #include "lunar/common/errors.hpp"
 #include "lunar/common/schedule.hpp"
 #include "lunar/common/time.hpp"
+#include "lunar/guidance/intake.hpp"
 #include "lunar/imu/imu_core.hpp"
 #include "lunar/plant/plant_core.hpp"
 
@@ -101,6 +106,41 @@ TEST(GuidanceCoreTest, NonFiniteImuSamplesAreRejectedNotPropagated) {
   const Outputs out = gnc.step(20'000'000, in);
   EXPECT_EQ(out.status.rejected_samples, 1u);
   EXPECT_TRUE(out.nav.r_I_m.allFinite());
+}
+
+// The intake rule (intake.hpp) on a queue in arrival order whose head is stamped far in the
+// future, then a repeat: the node's loop (take while kTake, reject and pop, stop at kLater).
+// Before the rule the head was never taken off and every sample behind it waited forever.
+TEST(GuidanceIntakeTest, ASampleStampedInTheFutureLeavesTheHeadOfItsQueueRejected) {
+  std::deque<std::int64_t> queue = {
+      1'000'000'000'000'000, 5'000'000, 10'000'000, 10'000'000, 15'000'000, 20'000'000, 25'000'000};
+  GuidanceCore gnc{Config{}};
+  hand_over(gnc, Scenario{});
+  std::int64_t newest = -1;
+  std::vector<std::int64_t> taken;
+  const std::int64_t t_cycle = 20'000'000;
+  while (!queue.empty()) {
+    const SampleIntake v = classify_sample(queue.front(), t_cycle, newest);
+    if (v == SampleIntake::kLater) {
+      break;
+    }
+    if (v == SampleIntake::kTake) {
+      taken.push_back(queue.front());
+      newest = queue.front();
+    } else {
+      gnc.reject_sample();
+    }
+    queue.pop_front();
+  }
+  EXPECT_EQ(taken, (std::vector<std::int64_t>{5'000'000, 10'000'000, 15'000'000, 20'000'000}));
+  EXPECT_EQ(queue, (std::deque<std::int64_t>{25'000'000}));            // its own cycle's, waiting
+  EXPECT_EQ(gnc.step(t_cycle, Inputs{}).status.rejected_samples, 2u);  // the future one, the repeat
+
+  EXPECT_EQ(classify_sample(20'000'000 + kMaxSampleLeadNs, 20'000'000, -1), SampleIntake::kLater);
+  EXPECT_EQ(classify_sample(20'000'001 + kMaxSampleLeadNs, 20'000'000, -1), SampleIntake::kRejectFuture);
+  EXPECT_EQ(classify_sample(0, 20'000'000, -1), SampleIntake::kTake);  // the first, at t = 0
+  EXPECT_EQ(classify_sample(-5, 20'000'000, -1), SampleIntake::kRejectStale);
+  EXPECT_EQ(classify_sample(std::numeric_limits<std::int64_t>::max(), 0, -1), SampleIntake::kRejectFuture);
 }
 
 }  // namespace

@@ -26,6 +26,27 @@ inline std::string fmt_number(double v) {
   return os.str();
 }
 
+/// Text for a one-line message: line breaks and other control characters as escapes (\n, \xNN).
+inline std::string one_line(const std::string& s) {
+  std::string out;
+  for (const char ch : s) {
+    const auto u = static_cast<unsigned char>(ch);
+    if (ch == '\n') {
+      out += "\\n";
+    } else if (ch == '\r') {
+      out += "\\r";
+    } else if (u < 0x20 || u == 0x7f) {
+      static const char* const kHex = "0123456789abcdef";
+      out += "\\x";
+      out += kHex[u >> 4U];
+      out += kHex[u & 0xfU];
+    } else {
+      out += ch;
+    }
+  }
+  return out;
+}
+
 /// Reads one YAML mapping, checking every field's type and range, and rejecting unknown keys.
 class Section {
  public:
@@ -48,7 +69,7 @@ class Section {
   }
 
   [[noreturn]] void fail(const std::string& field, const std::string& value, const std::string& bound) const {
-    throw ConfigError(file_ + ": " + field + " = " + value + ": " + bound);
+    throw ConfigError(file_ + ": " + one_line(field) + " = " + one_line(value) + ": " + bound);
   }
 
   std::string field(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
@@ -204,7 +225,7 @@ auto guarded(const std::string& file, F&& parse) -> decltype(parse()) {
     return parse();
   } catch (const YAML::Exception& e) {
     throw ConfigError(file + ": line " + std::to_string(e.mark.line + 1) + ", column " +
-                      std::to_string(e.mark.column + 1) + ": " + e.msg);
+                      std::to_string(e.mark.column + 1) + ": " + one_line(e.msg));
   }
 }
 
@@ -231,7 +252,7 @@ inline YAML::Node load_text(const std::string& yaml_text, const std::string& fil
   try {
     root = YAML::Load(yaml_text);
   } catch (const YAML::Exception& e) {
-    throw ConfigError(file + ": line " + std::to_string(e.mark.line + 1) + ": invalid YAML: " + e.msg);
+    throw ConfigError(file + ": line " + std::to_string(e.mark.line + 1) + ": invalid YAML: " + one_line(e.msg));
   }
   if (!root || root.IsNull()) {
     throw ConfigError(file + ": (top level) = <empty>: must be a mapping of fields");

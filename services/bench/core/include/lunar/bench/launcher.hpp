@@ -25,6 +25,10 @@ class ProcessLauncher {
   /// Sends SIGTERM (graceful) or SIGKILL.
   virtual void terminate(pid_t pid) = 0;
   virtual void kill(pid_t pid) = 0;
+  /// Whether the process is stopped (SIGSTOP, a debugger): a stall's cause the bench can name.
+  virtual bool stopped(pid_t /*pid*/) { return false; }
+  /// Continues a stopped process (SIGCONT), so that it can stop cleanly.
+  virtual void resume(pid_t /*pid*/) {}
 };
 
 /// How spawn_process starts a child.
@@ -45,6 +49,9 @@ class PosixLauncher : public ProcessLauncher {
   std::optional<int> poll(pid_t pid) override;
   void terminate(pid_t pid) override;
   void kill(pid_t pid) override;
+  /// From /proc/PID/stat: state T (stopped) or t (traced).
+  bool stopped(pid_t pid) override;
+  void resume(pid_t pid) override;
 
  private:
   std::map<pid_t, int> exited_;

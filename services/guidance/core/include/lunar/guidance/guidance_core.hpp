@@ -146,6 +146,9 @@ class GuidanceCore {
   const Config& config() const noexcept { return cfg_; }
   /// Queues an operator command; false (and counted) when the queue is full or it is invalid.
   bool enqueue(const OperatorCommand& c) noexcept;
+  /// A sample the intake took off a sensor's queue without giving it to a cycle (intake.hpp:
+  /// stamped beyond the lead, or not after the newest taken): counted in Status::rejected_samples.
+  void reject_sample() noexcept { ++status_.rejected_samples; }
   /// Consumes the samples up to t_ns and returns the command that takes effect from the next
   /// bus step, the navigation state and the status. Never throws, never allocates.
   Outputs step(std::int64_t t_ns, const Inputs& in) noexcept;
