@@ -77,6 +77,14 @@ TEST(ScenarioTest, TheNameCannotLeaveTheOutputFolder) {
   EXPECT_EQ(error_of("name: terminal-gate_2.b"), "");
 }
 
+// Found by fuzz.config_parse: a value with a line break made a message of two lines.
+TEST(ScenarioTest, AnErrorIsOneLineWhateverTheValueHolds) {
+  EXPECT_EQ(error_of("name: \"a\\nb\"\n"),
+            "test.yaml: name = a\\nb: must be 1 to 80 letters, digits, '_', '.' or "
+            "'-', starting with a letter or digit (it names the run's output folder)");
+  EXPECT_EQ(error_of("vehicle: {isp_s: \"3\\x01\"}\n"), "test.yaml: vehicle.isp_s = 3\\x01: must be a number");
+}
+
 TEST(ScenarioTest, DefaultsFillAbsentFields) {
   const Scenario sc = parse_scenario(with_flight("name: x\n"), "dir/x.yaml");
   EXPECT_EQ(sc.rates.imu_period_ns, 5'000'000);

@@ -3,8 +3,8 @@
 # scenario of the integration tests, every run a full multi-process bench), each on the same DDS
 # domain as the one before it, so that whatever a run leaves behind (a process, a shared-memory
 # file) meets the next one. Every run is classified:
-#   ok            exit 0, landed or within the scenario's limits
-#   limit         exit 1 (a limit failed: the flight itself)
+#   completed: V  exit 0 or 1, the run flown to its end with verdict V (the 20 s open-loop
+#                 scenario ends in flight: no_touchdown, its limits unmet, exit 1)
 #   bad-input     exit 2
 #   service: ...  exit 3, by the summary's message (a service that died, missed discovery, stalled)
 #   signal N      the bench itself died of a signal
@@ -17,13 +17,14 @@
 # Writes WORK/soak.json ({runs, causes: {cause: count}, wall_s: {p50, max}, hangs, unnamed}) and a
 # table; exits 0 when there was no hang, nothing left running, no orphan file and no unnamed
 # failure (failures with their cause are reported, not fatal: they are what the soak counts).
-set -uo pipefail
-HERE=$(cd "$(dirname "$0")/.." && pwd)
+TESTS=$(cd "$(dirname "$0")/.." && pwd)
+source "$TESTS/integration/lib.sh"  # orphan_shm_now
+set +e -uo pipefail                 # a failing run is counted, not the soak's end
 N=${1:-200}
-BIN=$(realpath "${2:-$HERE/../build-flight/bin}")
+BIN=$(realpath "${2:-$TESTS/../build-flight/bin}")
 WORK=${3:-/tmp/lunar-soak}
-SC=$HERE/integration/scenarios/short.yaml
-export LUNAR_DDS_PROFILES=${LUNAR_DDS_PROFILES:-$HERE/../deploy/profiles/lunar.xml}
+SC=$TESTS/integration/scenarios/short.yaml
+export LUNAR_DDS_PROFILES=${LUNAR_DDS_PROFILES:-$TESTS/../deploy/profiles/lunar.xml}
 [ -x "$BIN/lunar-bench" ] || { echo "soak: no lunar-bench in $BIN" >&2; exit 2; }
 rm -rf "$WORK" && mkdir -p "$WORK"
 domain=$(( $$ % 100 + 20 ))
@@ -40,8 +41,10 @@ for i in $(seq -w 1 "$N"); do
   rc=$?
   wall=$(( ($(date +%s%N) - t0) / 1000000 ))
   case $rc in
-    0) cause=ok ;;
-    1) cause=limit ;;
+    0 | 1)
+      # completed: the scenario's verdict (the 20 s open-loop scenario ends in flight: no_touchdown)
+      cause="completed: $(python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['verdict'])" "$d/run.json" 2> /dev/null)"
+      ;;
     2) cause=bad-input ;;
     3)
       msg=$(python3 -c "import json,sys; print(json.load(open(sys.argv[1])).get('message',''))" "$d/run.json" 2> /dev/null)
@@ -63,12 +66,11 @@ for i in $(seq -w 1 "$N"); do
     done
   fi
   [ -n "$left" ] && { echo -e "$i\tleft-running\t0\t$left" >> "$WORK/runs.tsv"; kill -KILL $left 2> /dev/null; }
-  source "$HERE/integration/lib.sh"
   orphans=$(orphan_shm_now "$shm_before" "$domain")
   [ -n "$orphans" ] && echo -e "$i\torphan-shm\t0\t$(echo $orphans)" >> "$WORK/runs.tsv"
   echo -e "$i\t$cause\t$wall\t" >> "$WORK/runs.tsv"
   printf '\r%s/%s  %-60s' "$i" "$N" "$cause"
-  [ "$cause" = ok ] && rm -rf "$d/out"  # keep the failures' outputs only
+  case $cause in completed:*) rm -rf "$d/out" ;; esac  # keep the failures' outputs only
 done
 echo
 python3 - "$WORK" <<'PY'
@@ -82,7 +84,7 @@ out = {"runs": len(runs), "causes": dict(causes.most_common()),
        "wall_s": {"p50": statistics.median(walls), "max": max(walls)},
        "hangs": causes.get("hang", 0), "unnamed": causes.get("unnamed", 0),
        "left_running": causes.get("left-running", 0), "orphan_shm": causes.get("orphan-shm", 0),
-       "failed_runs": {r[1]: [x[0] for x in runs if x[1] == r[1]] for r in runs if r[1] != "ok"}}
+       "failed_runs": {r[1]: [x[0] for x in runs if x[1] == r[1]] for r in runs if not r[1].startswith("completed")}}
 json.dump(out, open(f"{work}/soak.json", "w"), indent=1)
 print(f"{'cause':70s} runs")
 for c, n in causes.most_common():

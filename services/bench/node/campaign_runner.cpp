@@ -552,10 +552,12 @@ bool fly_on_slurm(const Campaign& c, const std::vector<RunPlan>& plans, const st
   bool interrupted = false;
   bool hard_cancel_sent = false;
   Steady::time_point cancel_at;
-  std::optional<Steady::time_point> squeue_failing_since;
+  bool squeue_failing = false;
+  Steady::time_point squeue_failing_since = t0;
   std::string squeue_error;
-  const auto scancel = [&](std::vector<std::string> args) {
-    args.insert(args.begin(), "scancel");
+  const auto scancel = [&](const std::vector<std::string>& options) {
+    std::vector<std::string> args = {"scancel"};
+    args.insert(args.end(), options.begin(), options.end());
     args.push_back(*job);
     const CommandResult r = run_command(args, sdir / "scancel.log", 60.0);
     if (r.code != 0) {
@@ -612,17 +614,18 @@ bool fly_on_slurm(const Campaign& c, const std::vector<RunPlan>& plans, const st
     const CommandResult sq = run_command({"squeue", "-h", "-r", "-j", *job, "-o", "%K %T"}, sdir / "squeue.log", 60.0);
     bool left_queue = false;
     if (sq.code == 0) {
-      squeue_failing_since.reset();
+      squeue_failing = false;
       q = parse_squeue(sq.output);
       left_queue = q.empty();
     } else if (sq.output.find("Invalid job id") != std::string::npos) {
       left_queue = true;  // gone from the controller's memory: long finished
     } else {
       squeue_error = "squeue exit " + std::to_string(sq.code) + ": " + one_line_of(sq.output);
-      if (!squeue_failing_since) {
+      if (!squeue_failing) {
+        squeue_failing = true;
         squeue_failing_since = Steady::now();
         std::cerr << "lunar-bench campaign: warning: " << squeue_error << "; asking again\n";
-      } else if (since_s(*squeue_failing_since) > 300.0) {
+      } else if (since_s(squeue_failing_since) > 300.0) {
         std::cerr << "lunar-bench campaign: the Slurm controller did not answer for 300 s (" << squeue_error
                   << "); cancelling job " << *job << "\n";
         scancel({});

@@ -30,6 +30,11 @@ std::string error_of(const std::string& text) {
 const char* kBase = "name: t\nbase: ../scenarios/terminal-gate.yaml\n";
 
 TEST(CampaignTest, BadFilesSayTheFileTheFieldTheValueAndTheBound) {
+  // found by fuzz.config_parse: a path with a line break quoted in the bound, in two lines
+  const std::string two_lines = error_of("name: t\nbase: \"../scenarios/termi\\nal-gate.yaml\"\n");
+  EXPECT_EQ(two_lines.find('\n'), std::string::npos) << two_lines;
+  EXPECT_NE(two_lines.find("base = ../scenarios/termi\\nal-gate.yaml: no such scenario file"), std::string::npos)
+      << two_lines;
   // a key that is not a name, at the top and in a list's entry: the file's error, with its line
   EXPECT_EQ(error_of(std::string(kBase) + "? [a]\n: 1\n"),
             "test.yaml: <key at line 3> = <a list>: a field's name must be a scalar");

@@ -101,7 +101,9 @@ TEST(FlightConfigTest, BaseFilesAreFoundRelativeAndCyclesStop) {
     load_flight_config((dir / "c.yaml").string());
     ADD_FAILURE() << "a missing base loaded";
   } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("missing.yaml: cannot open"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("c.yaml: base = missing.yaml: no such flight configuration file"),
+              std::string::npos)
+        << e.what();
   }
   std::filesystem::remove_all(dir);
 }

@@ -69,7 +69,7 @@ class Section {
   }
 
   [[noreturn]] void fail(const std::string& field, const std::string& value, const std::string& bound) const {
-    throw ConfigError(file_ + ": " + one_line(field) + " = " + one_line(value) + ": " + bound);
+    throw ConfigError(file_ + ": " + one_line(field) + " = " + one_line(value) + ": " + one_line(bound));
   }
 
   std::string field(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
@@ -218,11 +218,14 @@ inline void check_multiple(const Section& s, const std::string& field, std::int6
 }
 
 /// Runs a parser, any yaml-cpp exception it lets out (a conversion the checks above do not guard)
-/// becoming the file's ConfigError with its line: bad input never ends as a crash or exit 3.
+/// becoming the file's ConfigError with its line: bad input never ends as a crash or exit 3. Its
+/// ConfigErrors are made one line (a file's text quoted in one may hold a line break).
 template <class F>
 auto guarded(const std::string& file, F&& parse) -> decltype(parse()) {
   try {
     return parse();
+  } catch (const ConfigError& e) {
+    throw ConfigError(one_line(e.what()));  // a value or a path quoted in it stays on its line
   } catch (const YAML::Exception& e) {
     throw ConfigError(file + ": line " + std::to_string(e.mark.line + 1) + ", column " +
                       std::to_string(e.mark.column + 1) + ": " + one_line(e.msg));
