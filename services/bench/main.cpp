@@ -63,7 +63,7 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.1, 3600.0));
   run->add_option("--heartbeat-timeout-s", opts.heartbeat_timeout_s,
                   "a service whose heartbeats stop this long while others' go on is stalled: the run ends failed "
-                  "naming it (default 3 s)")
+                  "naming it (default 5 s)")
       ->check(CLI::Range(0.5, 3600.0));
   auto* live_port = run->add_option("--live-port", opts.live_port,
                                     "the monitor's live stream (Foxglove WebSocket) port on 127.0.0.1; 0: a free one "

@@ -18,7 +18,7 @@
 # table; exits 0 when there was no hang, nothing left running, no orphan file and no unnamed
 # failure (failures with their cause are reported, not fatal: they are what the soak counts).
 TESTS=$(cd "$(dirname "$0")/.." && pwd)
-source "$TESTS/integration/lib.sh"  # orphan_shm_now
+source "$TESTS/integration/lib.sh"  # orphan_shm
 set +e -uo pipefail                 # a failing run is counted, not the soak's end
 N=${1:-200}
 BIN=$(realpath "${2:-$TESTS/../build-flight/bin}")
@@ -66,7 +66,9 @@ for i in $(seq -w 1 "$N"); do
     done
   fi
   [ -n "$left" ] && { echo -e "$i\tleft-running\t0\t$left" >> "$WORK/runs.tsv"; kill -KILL $left 2> /dev/null; }
-  orphans=$(orphan_shm_now "$shm_before" "$domain")
+  # looked at twice, 2 s apart, when the first look finds one: a process of another test beside
+  # the soak that is just leaving has closed its files but not yet removed them
+  orphans=$(orphan_shm "$shm_before" "$domain")
   [ -n "$orphans" ] && echo -e "$i\torphan-shm\t0\t$(echo $orphans)" >> "$WORK/runs.tsv"
   echo -e "$i\t$cause\t$wall\t" >> "$WORK/runs.tsv"
   printf '\r%s/%s  %-60s' "$i" "$N" "$cause"

@@ -42,7 +42,7 @@ struct RunOptions {
   double lockstep_timeout_s = 0.0;
   /// A service whose heartbeats (every 250 ms) stop for this long while another's go on is
   /// stalled (SIGSTOP, a hang): the run ends failed naming it [s]. A VM under TCG needs more.
-  double heartbeat_timeout_s = 3.0;
+  double heartbeat_timeout_s = 5.0;
   /// Extra arguments of lunar-can-bridge (e.g. --cycle-timeout-ms 200).
   std::vector<std::string> bridge_args;
   /// The monitor's live stream port on 127.0.0.1 (0: a free one; -1: no live stream).
