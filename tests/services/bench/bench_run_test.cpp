@@ -437,6 +437,36 @@ TEST(BenchRunTest, AFailedHeartbeatEndsTheRunNamingTheService) {
   EXPECT_FALSE(b.s.touchdown);
 }
 
+// GIVEN services that heartbeat every 250 ms WHEN the sensor emulator's stop at 2 s and the
+// plant's at 2.5 s (blocked behind it) THEN the run ends failed once the emulator was silent for
+// --heartbeat-timeout-s, naming it, the one silent first; the others are stopped.
+TEST(BenchRunTest, AServiceWhoseHeartbeatsStopIsNamedAsStalled) {
+  FakeBench b("stalled");
+  b.opts.heartbeat_timeout_s = 5.0;
+  b.all_report(0.5, ServiceState::kReady);
+  for (int k = 0; k < 200; ++k) {
+    const double t = 0.6 + 0.25 * k;
+    b.transport.at(t, [&b, t] {
+      for (const auto& n : kServices) {
+        const bool silent = (n == "imu" && t > 2.0) || (n == "plant" && t > 2.5);
+        if (!silent) {
+          b.transport.heartbeat(n, ServiceState::kRunning, "", 0, static_cast<std::int64_t>(t * 1e9));
+        }
+      }
+    });
+  }
+  b.services_exit_on_stop();
+
+  const int rc = b.run();
+
+  EXPECT_EQ(rc, kExitServiceFailed);
+  EXPECT_EQ(b.s.verdict, Verdict::kFailed);
+  EXPECT_EQ(b.s.message.rfind("lunar-imu (pid 1002) stalled: no heartbeat for 5.", 0), 0u) << b.s.message;
+  EXPECT_NE(b.s.message.find("its last at sim t = 1.850 s"), std::string::npos) << b.s.message;
+  // ended within a loop's period of the limit: the last heartbeat at 1.85 s, + 5 s
+  EXPECT_NEAR(b.transport.sent.back().first, 6.85, 0.15);
+}
+
 TEST(BenchRunTest, RunTimeoutFailsTheRun) {
   // GIVEN services that run but never report an end
   FakeBench b("timeout");
