@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <filesystem>
 #include <iostream>
 
@@ -61,10 +62,11 @@ int main(int argc, char** argv) {
   run->add_option("--lockstep-timeout-s", opts.lockstep_timeout_s,
                   "lockstep: the plant's wait for a step's answers before the run is called stalled (default 15 s)")
       ->check(CLI::Range(0.1, 3600.0));
-  run->add_option("--heartbeat-timeout-s", opts.heartbeat_timeout_s,
-                  "a service whose heartbeats stop this long while others' go on is stalled: the run ends failed "
-                  "naming it (default 5 s)")
-      ->check(CLI::Range(0.5, 3600.0));
+  auto* heartbeat_timeout =
+      run->add_option("--heartbeat-timeout-s", opts.heartbeat_timeout_s,
+                      "a service whose heartbeats stop this long while others' go on is stalled: the run ends failed "
+                      "naming it (default 5 s, or --lockstep-timeout-s when that is longer)")
+          ->check(CLI::Range(0.5, 3600.0));
   auto* live_port = run->add_option("--live-port", opts.live_port,
                                     "the monitor's live stream (Foxglove WebSocket) port on 127.0.0.1; 0: a free one "
                                     "(default 8765, a free one when taken)")
@@ -140,6 +142,10 @@ int main(int argc, char** argv) {
     }
   }
   opts.progress = !quiet;
+  if (heartbeat_timeout->count() == 0) {
+    // a bench given more time for a step (a slow VM) gives its services as long to answer
+    opts.heartbeat_timeout_s = std::max(opts.heartbeat_timeout_s, opts.lockstep_timeout_s);
+  }
   try {
     const std::string can = lunar::bench::guidance_can_interface(opts);
     if (opts.board_emu && can.empty()) {

@@ -234,6 +234,14 @@ class Supervisor {
   std::string stalled_service() {
     const double now_s = clock_.now_s();
     const double limit_s = opts_.heartbeat_timeout_s;
+    // The bench itself was held (suspended, frozen, starved) between two looks: every service's
+    // silence since is the bench's, not theirs; they are given the limit afresh.
+    if (last_stall_check_s_ >= 0.0 && now_s - last_stall_check_s_ > limit_s / 2) {
+      for (auto& kv : heard_at_s_) {
+        kv.second = now_s;
+      }
+    }
+    last_stall_check_s_ = now_s;
     const bool any_fresh = std::any_of(heard_at_s_.begin(), heard_at_s_.end(),
                                        [&](const auto& kv) { return now_s - kv.second < limit_s / 2; });
     if (!any_fresh) {
@@ -546,6 +554,7 @@ class Supervisor {
   std::vector<ServiceHeartbeat> heartbeats_;
   std::map<std::string, ServiceHeartbeat> last_hb_;
   std::map<std::string, double> heard_at_s_;  ///< the bench's clock when each was last heard [s]
+  double last_stall_check_s_ = -1.0;          ///< the bench's clock at the last stalled_service()
   TruthProgress last_truth_;
   std::optional<Touchdown> touchdown_;
   std::int64_t end_ns_ = 0;  ///< the plant's last instant, from its end report

@@ -78,8 +78,9 @@ std::string slurm_array_script(const SlurmArraySpec& spec) {
           "domains " + std::to_string(spec.domain_base) + " + [0, " + std::to_string(spec.domain_span) +
               "): must lie in [0, 232]");
   require(!spec.log_dir.empty() && spec.log_dir.front() == '/' && one_line(spec.log_dir) &&
-              spec.log_dir.find('%') == std::string::npos,
-          "log_dir = " + spec.log_dir + ": must be an absolute path of one line, without %");
+              spec.log_dir.find_first_of("% \t#\"'\\") == std::string::npos,
+          "log_dir = " + spec.log_dir +
+              ": must be an absolute path of one line, without %, blanks, #, quotes or \\ (an #SBATCH line's word)");
   require(spec.partition.find_first_of(" \t\n\r'\"\\") == std::string::npos,
           "partition = " + spec.partition + ": must be one word");
 
@@ -155,16 +156,21 @@ std::string slurm_array_script(const SlurmArraySpec& spec) {
 }
 
 std::optional<std::string> parse_sbatch_job_id(const std::string& out) {
-  std::string line = out.substr(0, out.find('\n'));
-  line = line.substr(0, line.find(';'));
-  while (!line.empty() && (line.back() == ' ' || line.back() == '\r')) {
-    line.pop_back();
+  // the last line that is an id ("123" or "123;cluster"): sbatch may print warnings before it
+  std::optional<std::string> id;
+  std::istringstream in(out);
+  std::string line;
+  while (std::getline(in, line)) {
+    line = line.substr(0, line.find(';'));
+    while (!line.empty() && (line.back() == ' ' || line.back() == '\r')) {
+      line.pop_back();
+    }
+    if (!line.empty() && line.size() <= 18 &&
+        std::all_of(line.begin(), line.end(), [](char c) { return c >= '0' && c <= '9'; })) {
+      id = line;
+    }
   }
-  if (line.empty() || line.size() > 18 ||
-      !std::all_of(line.begin(), line.end(), [](char c) { return c >= '0' && c <= '9'; })) {
-    return std::nullopt;
-  }
-  return line;
+  return id;
 }
 
 std::optional<SlurmTaskEnd> parse_task_end(const std::string& text) {

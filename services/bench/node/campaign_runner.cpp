@@ -21,6 +21,7 @@
 #include <map>
 #include <optional>
 #include <sstream>
+#include <stdexcept>
 #include <thread>
 
 #include "lunar/bench/campaign.hpp"
@@ -573,13 +574,14 @@ bool fly_on_slurm(const Campaign& c, const std::vector<RunPlan>& plans, const st
     }
     const SlurmTask& t = spec.tasks[k];
     const std::optional<SlurmTaskEnd> end = parse_task_end(read_text(fs::path(t.run_dir) / "slurm-task.txt"));
-    if (!end) {
-      return false;
+    if (!end || end->job != *job || end->task != static_cast<int>(k)) {
+      return false;  // none yet, or another array's (one given up on, still writing here)
     }
     const double wall_s = static_cast<double>(end->wall_ns) * 1e-9;
     std::string hint;
-    if (interrupted) {
-      hint = "interrupted";
+    const nlohmann::json flown = read_json(fs::path(t.run_dir) / "run.json");
+    if (interrupted && !(flown.is_object() && flown.value("verdict", "") != "aborted")) {
+      hint = "interrupted";  // stopped by the cancel (a run that ended by itself is reported)
     } else if ((end->exit_code == 124 || end->exit_code == 137) && wall_s >= t.limit_s) {
       hint = "hung: no end after " + std::to_string(static_cast<int>(t.limit_s)) + " s of wall time " +
              (opts.hang_after_s > 0 ? std::string("(--hang-after-s)") : "(the bench's own limit and its stopping)") +
@@ -642,7 +644,8 @@ bool fly_on_slurm(const Campaign& c, const std::vector<RunPlan>& plans, const st
     if (!any) {
       bar.update(tally_now(), q.running, since_s(t0), nullptr);
     }
-    for (int i = 0; i < static_cast<int>(opts.slurm.poll_s / 0.05) && g_interrupt.load() == 0; ++i) {
+    // a first signal cuts the wait short; once cancelling, squeue is still asked at the poll's pace
+    for (int i = 0; i < static_cast<int>(opts.slurm.poll_s / 0.05) && (interrupted || g_interrupt.load() == 0); ++i) {
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
     }
   }
@@ -696,7 +699,7 @@ int run_campaign(const CampaignOptions& opts) {
     plans.resize(static_cast<std::size_t>(opts.limit));
   }
   const int jobs = opts.jobs > 0 ? opts.jobs : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
-  if (opts.domain_base + jobs - 1 > 232) {
+  if (opts.engine == "local" && opts.domain_base + jobs - 1 > 232) {  // on Slurm the domains wrap
     std::cerr << "lunar-bench campaign: --domain-base " << opts.domain_base << " with --jobs " << jobs
               << ": domains up to " << opts.domain_base + jobs - 1 << ", beyond 232\n";
     return kExitBadInput;
@@ -833,6 +836,11 @@ int run_campaign(const CampaignOptions& opts) {
     try {
       interrupted = fly_on_slurm(
           c, plans, queue, out, opts, bench, bar, [&] { return tally(done_results); }, record);
+    } catch (const std::invalid_argument& e) {  // the array cannot be made of these options (--out)
+      std::cerr << "lunar-bench campaign: --engine slurm: " << e.what() << "\n";
+      sigaction(SIGINT, &old_int, nullptr);
+      sigaction(SIGTERM, &old_term, nullptr);
+      return kExitBadInput;
     } catch (const std::exception& e) {
       std::cerr << "lunar-bench campaign: " << e.what() << "\n";
       sigaction(SIGINT, &old_int, nullptr);

@@ -138,12 +138,19 @@ int run_guidance_node(const dds::ServiceOptions& opts) {
           rejected_intake == 10 ? " (further rejections are counted, not logged)" : "");
     }
   };
+  // What the intake does with a queue's head. In real time a lead is no fault: a flight computer
+  // behind its sensors runs its cycles until it caught up (and best-effort queues may have lost
+  // samples on the way), so a sample far ahead waits; in lockstep it can never be taken.
+  const auto intake = [&](std::int64_t ts, std::int64_t newest) {
+    const SampleIntake v = classify_sample(ts, t_g, newest);
+    return opts.realtime && v == SampleIntake::kRejectFuture ? SampleIntake::kLater : v;
+  };
   // Moves the samples stamped <= t_g into the cycle's inputs (a sample that can never be taken
   // leaves the head of its queue, rejected); true when the cycle may run.
   const auto gather = [&]() -> bool {
     while (imu_r.peek(imu_msg)) {
       const std::int64_t ts = imu_msg.header().sim_time_ns();
-      const SampleIntake v = classify_sample(ts, t_g, imu_done_ns);
+      const SampleIntake v = intake(ts, imu_done_ns);
       if (v == SampleIntake::kLater) {
         break;
       }
@@ -161,7 +168,7 @@ int run_guidance_node(const dds::ServiceOptions& opts) {
     }
     while (alt_r.peek(alt_msg)) {
       const std::int64_t ts = alt_msg.header().sim_time_ns();
-      const SampleIntake v = classify_sample(ts, t_g, newest_alt_ns);
+      const SampleIntake v = intake(ts, newest_alt_ns);
       if (v == SampleIntake::kLater) {
         break;
       }
@@ -175,7 +182,7 @@ int run_guidance_node(const dds::ServiceOptions& opts) {
     }
     while (vel_r.peek(vel_msg)) {
       const std::int64_t ts = vel_msg.header().sim_time_ns();
-      const SampleIntake v = classify_sample(ts, t_g, newest_vel_ns);
+      const SampleIntake v = intake(ts, newest_vel_ns);
       if (v == SampleIntake::kLater) {
         break;
       }

@@ -78,6 +78,9 @@ TEST(SlurmTest, AnArrayThatCannotBeIsRefusedNamingTheField) {
   s = two_tasks();
   s.log_dir = "relative/slurm";
   EXPECT_NE(error_of(s).find("log_dir = relative/slurm: must be an absolute path"), std::string::npos);
+  s.log_dir = "/my campaigns/slurm";  // an #SBATCH line splits at blanks
+  EXPECT_NE(error_of(s).find("log_dir = /my campaigns/slurm: must be an absolute path of one line, without %, blanks"),
+            std::string::npos);
   s = two_tasks();
   s.partition = "a b";
   EXPECT_NE(error_of(s).find("partition = a b: must be one word"), std::string::npos);
@@ -134,6 +137,8 @@ TEST(SlurmTest, ATaskRunsItsCommandAndWritesItsEnd) {
 TEST(SlurmTest, WhatSlurmPrintsReads) {
   EXPECT_EQ(parse_sbatch_job_id("123\n"), "123");
   EXPECT_EQ(parse_sbatch_job_id("4567;lunartest\n"), "4567");
+  // stderr shares the log: a warning printed before the id
+  EXPECT_EQ(parse_sbatch_job_id("sbatch: warning: can't honor --ntasks-per-node set to 2\n890\n"), "890");
   EXPECT_FALSE(parse_sbatch_job_id("sbatch: error: Batch job submission failed: Invalid partition name specified\n"));
   EXPECT_FALSE(parse_sbatch_job_id(""));
 

@@ -49,7 +49,8 @@ std::string slurm_array_script(const SlurmArraySpec& spec);
 /// bench's start and the task's end.
 int slurm_time_limit_min(const std::vector<SlurmTask>& tasks);
 
-/// The job id `sbatch --parsable` printed ("123" or "123;cluster"), nullopt for anything else.
+/// The job id `sbatch --parsable` printed ("123" or "123;cluster"; the last such line, after any
+/// warnings), nullopt when there is none.
 std::optional<std::string> parse_sbatch_job_id(const std::string& out);
 
 /// What a task wrote when its bench ended (slurm-task.txt), nullopt for a file that does not read.
