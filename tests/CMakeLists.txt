@@ -209,36 +209,31 @@ set_tests_properties(integration.guidance_flight_only PROPERTIES LABELS integrat
 # The guidance core built as board firmware by the board preset, and flown (tests/board).
 add_test(NAME board.build_and_fly COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/board/board_build_test.sh)
 set_tests_properties(board.build_and_fly PROPERTIES LABELS integration TIMEOUT 900)
+# lunar_add_flight_test(NAME n SCRIPT s TIMEOUT t [PROCESSORS p]): integration.<n>, the script
+# s BIN WORK SOURCE_DIR on the flight build's services (the DDS lock held).
+function(lunar_add_flight_test)
+  cmake_parse_arguments(ARG "" "NAME;SCRIPT;TIMEOUT;PROCESSORS" "" ${ARGN})
+  add_test(NAME integration.${ARG_NAME}
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/${ARG_SCRIPT} ${flight_bin}
+            ${CMAKE_CURRENT_BINARY_DIR}/integration-${ARG_NAME} ${LUNAR_SOURCE_DIR})
+  set_tests_properties(integration.${ARG_NAME} PROPERTIES LABELS integration RESOURCE_LOCK dds_shm
+                       TIMEOUT ${ARG_TIMEOUT} ENVIRONMENT "${LUNAR_TEST_ENV}")
+  if(ARG_PROCESSORS)
+    set_tests_properties(integration.${ARG_NAME} PROPERTIES PROCESSORS ${ARG_PROCESSORS})
+  endif()
+  if(LUNAR_FLIGHT_BIN_DIR)
+    set_tests_properties(integration.${ARG_NAME} PROPERTIES FIXTURES_REQUIRED flight_bin)
+  endif()
+endfunction()
 # lunar-bench campaign on the shipped smoke campaign (ten terminal-gate flights, two at once), its
 # reports read by independent parsers, --resume, a crashed run, SIGINT, a bad file.
-add_test(NAME integration.campaign
-  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/campaign_test.sh ${flight_bin}
-          ${CMAKE_CURRENT_BINARY_DIR}/integration-campaign ${LUNAR_SOURCE_DIR})
-set_tests_properties(integration.campaign PROPERTIES LABELS integration RESOURCE_LOCK dds_shm TIMEOUT 900
-                     PROCESSORS 2 ENVIRONMENT "${LUNAR_TEST_ENV}")
-if(LUNAR_FLIGHT_BIN_DIR)
-  set_tests_properties(integration.campaign PROPERTIES FIXTURES_REQUIRED flight_bin)
-endif()
+lunar_add_flight_test(NAME campaign SCRIPT campaign_test.sh TIMEOUT 900 PROCESSORS 2)
 # A service stopped (SIGSTOP) in a lockstep flight: named as stalled, everything stopped, exit 3,
 # the recording complete; each of the four services in turn.
-add_test(NAME integration.stall
-  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/stall_test.sh ${flight_bin}
-          ${CMAKE_CURRENT_BINARY_DIR}/integration-stall ${LUNAR_SOURCE_DIR})
-set_tests_properties(integration.stall PROPERTIES LABELS integration RESOURCE_LOCK dds_shm TIMEOUT 400
-                     ENVIRONMENT "${LUNAR_TEST_ENV}")
-if(LUNAR_FLIGHT_BIN_DIR)
-  set_tests_properties(integration.stall PROPERTIES FIXTURES_REQUIRED flight_bin)
-endif()
+lunar_add_flight_test(NAME stall SCRIPT stall_test.sh TIMEOUT 400)
 # lunar-bench campaign --engine slurm on a one-node Slurm cluster it starts (munge, slurmctld,
 # slurmd; stopped by pid): the local engine's results, --resume, a crash and a cancelled task, SIGINT.
-add_test(NAME integration.slurm
-  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/slurm_test.sh ${flight_bin}
-          ${CMAKE_CURRENT_BINARY_DIR}/integration-slurm ${LUNAR_SOURCE_DIR})
-set_tests_properties(integration.slurm PROPERTIES LABELS integration RESOURCE_LOCK dds_shm TIMEOUT 900
-                     PROCESSORS 2 ENVIRONMENT "${LUNAR_TEST_ENV}")
-if(LUNAR_FLIGHT_BIN_DIR)
-  set_tests_properties(integration.slurm PROPERTIES FIXTURES_REQUIRED flight_bin)
-endif()
+lunar_add_flight_test(NAME slurm SCRIPT slurm_test.sh TIMEOUT 900 PROCESSORS 2)
 # The closed-loop scenarios of the issue on the multi-process bench (the in-process runs are in
 # bench_core_test): landed within their limits, touchdown identical to the in-process run.
 foreach(scenario nominal nominal-stim300 crossrange-5deg retarget descent-orbit-100x15 descent-orbit-perilune mismatch-all)

@@ -29,21 +29,25 @@ free_port() {
   echo "$p"
 }
 
+# Whether a pid ends within N tenths of a second.
+gone_within() {
+  local pid=$1 i
+  for i in $(seq "$2"); do
+    kill -0 "$pid" 2> /dev/null || return 0
+    sleep 0.1
+  done
+  ! kill -0 "$pid" 2> /dev/null
+}
+
 # Waits for a pid to end (at most 10 s, then SIGKILL and 5 s more); fails if it will not.
 stop_pid() {
-  local name=$1 pid=$2 i
+  local name=$1 pid=$2
   kill -0 "$pid" 2> /dev/null || return 0
   kill -TERM "$pid" 2> /dev/null || true
-  for i in $(seq 100); do
-    kill -0 "$pid" 2> /dev/null || return 0
-    sleep 0.1
-  done
+  gone_within "$pid" 100 && return 0
   echo "local-cluster: $name (pid $pid) ignored SIGTERM for 10 s: SIGKILL" >&2
   kill -KILL "$pid" 2> /dev/null || true
-  for i in $(seq 50); do
-    kill -0 "$pid" 2> /dev/null || return 0
-    sleep 0.1
-  done
+  gone_within "$pid" 50 && return 0
   echo "local-cluster: $name (pid $pid) is still running" >&2
   return 1
 }

@@ -4,7 +4,7 @@
 # One file per part (README "Module layout"): the mode machine in guidance_core.cpp, each phase a
 # set of free functions on its own state.
 add_library(lunar_guidance_core STATIC
-  core/guidance_core.cpp core/operator_commands.cpp core/frame.cpp core/command.cpp core/ignition_wait.cpp
+  core/guidance_core.cpp core/config.cpp core/operator_commands.cpp core/frame.cpp core/command.cpp core/ignition_wait.cpp
   core/pitched_braking.cpp core/braking.cpp core/terminal.cpp core/abort.cpp core/open_loop.cpp
   core/navigation.cpp core/predictor.cpp)
 target_include_directories(lunar_guidance_core PUBLIC core/include)

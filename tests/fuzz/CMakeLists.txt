@@ -55,13 +55,10 @@ file(GLOB parse_headers ${CMAKE_SOURCE_DIR}/common/include/lunar/common/*.hpp
      ${CMAKE_SOURCE_DIR}/services/guidance/core/include/lunar/guidance/*.hpp
      ${CMAKE_SOURCE_DIR}/services/guidance/config/include/lunar/guidance/*.hpp
      ${CMAKE_SOURCE_DIR}/services/bench/core/include/lunar/bench/campaign.hpp)
-file(GLOB guidance_sources ${CMAKE_SOURCE_DIR}/services/guidance/core/*.cpp)
-file(GLOB descent_sources ${CMAKE_SOURCE_DIR}/common/descent/src/*.cpp)
-file(GLOB common_core_sources ${CMAKE_SOURCE_DIR}/common/core/src/*.cpp)
+# (Of the guidance core only the flight configuration's checks, core/config.cpp.)
 lunar_add_fuzz(NAME config_parse_fuzz SECONDS 25
   SOURCES ${CMAKE_SOURCE_DIR}/common/src/scenario.cpp ${CMAKE_SOURCE_DIR}/services/guidance/config/flight_config.cpp
-          ${CMAKE_SOURCE_DIR}/services/bench/core/campaign.cpp ${guidance_sources} ${descent_sources}
-          ${common_core_sources}
+          ${CMAKE_SOURCE_DIR}/services/bench/core/campaign.cpp ${CMAKE_SOURCE_DIR}/services/guidance/core/config.cpp
   INCLUDES ${CMAKE_SOURCE_DIR}/common/include ${CMAKE_SOURCE_DIR}/common/core/include
            ${CMAKE_SOURCE_DIR}/common/descent/include ${CMAKE_SOURCE_DIR}/services/guidance/core/include
            ${CMAKE_SOURCE_DIR}/services/guidance/config/include ${CMAKE_SOURCE_DIR}/services/bench/core/include

@@ -1,7 +1,10 @@
 // libFuzzer target: the parsers of the bench's three input files on arbitrary text, the first byte
 // choosing which: the scenario (lunar::parse_scenario), the flight configuration
 // (lunar::guidance::parse_flight_config, its base: files from deploy/flight) and the campaign
-// (lunar::bench::parse_campaign, its base scenarios from deploy/, every run planned).
+// (lunar::bench::parse_campaign, its base scenarios from deploy/, every run planned: at most
+// kFuzzMaxRuns of them, so that every input ends in well under a second; the shipped Monte Carlo
+// campaigns of 1000 runs took 3.5 s each here, beyond libFuzzer's -timeout on a loaded CI machine,
+// and a campaign over the bound is one more ConfigError path).
 //
 // Besides the sanitizers (ASan, UBSan: any report is a crash), what must hold for bad input:
 //  - the parser returns, or throws lunar::ConfigError and nothing else (yaml-cpp's exceptions, a
@@ -20,6 +23,8 @@
 #include "lunar/guidance/flight_config.hpp"
 
 namespace {
+
+constexpr int kFuzzMaxRuns = 64;
 
 [[noreturn]] void broken(const char* what, const std::string& detail) {
   std::fprintf(stderr, "config_parse_fuzz: %s: %s\n", what, detail.c_str());
@@ -42,7 +47,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     } else if (which == 1) {
       (void)lunar::guidance::parse_flight_config(text, file);
     } else {
-      (void)lunar::bench::parse_campaign(text, file, LUNAR_FUZZ_CAMPAIGN_DIR);
+      (void)lunar::bench::parse_campaign(text, file, LUNAR_FUZZ_CAMPAIGN_DIR, nullptr, kFuzzMaxRuns);
     }
   } catch (const lunar::ConfigError& e) {
     const std::string m = e.what();

@@ -108,10 +108,7 @@ grep -q "10 runs (10 done before, 0 to fly)" "$WORK/resume.err" || fail "--resum
 grep -q "^campaign smoke: 10 of 10 runs, 10 passed" "$WORK/resume.out" || fail "--resume lost results"
 
 # a bench that crashes for one run: an error with its reason, the others go on
-mkdir -p "$WORK/crashbin"
-for b in "$BIN"/lunar-*; do ln -sf "$b" "$WORK/crashbin/"; done
-rm "$WORK/crashbin/lunar-bench"
-cat > "$WORK/crashbin/lunar-bench" <<EOF
+wrapped_bench "$BIN" "$WORK/crashbin" <<EOF
 #!/usr/bin/env bash
 case "\$2" in
   */crash/runs/0001/scenario.yaml) echo "about to crash" >&2; kill -SEGV \$\$ ;;
@@ -119,7 +116,6 @@ case "\$2" in
 esac
 exec "$BIN/lunar-bench" "\$@"
 EOF
-chmod +x "$WORK/crashbin/lunar-bench"
 sed -e 's/^runs: 5/runs: 1/' -e 's/^name: smoke/name: crash/' -e "s|^base: \.\./|base: $SRC/deploy/|" "$CAMPAIGN" \
   > "$WORK/crash.yaml"
 rc=0

@@ -57,3 +57,12 @@ bench_lockstep() {
   set -e
   cat "$2/bench.log"
 }
+# wrapped_bench BIN DIR: DIR with the services of BIN (links) and DIR/lunar-bench, the wrapper
+# script read from stdin (made executable): a test's own bench before the real one.
+wrapped_bench() {
+  mkdir -p "$2"
+  for b in "$1"/lunar-*; do ln -sf "$b" "$2/"; done
+  rm "$2/lunar-bench"
+  cat > "$2/lunar-bench"
+  chmod +x "$2/lunar-bench"
+}

@@ -69,8 +69,10 @@ assert len(probes) >= 5, f"{len(probes)} latency probes"
 for t, p in probes:
     assert p["topic"] == "lunar/TruthState" and p["seq"] % 64 == 0 and int(t) == p["sim_time_ns"], p
     assert 0 < p["source_wall_ns"] <= p["receipt_wall_ns"] <= p["sent_wall_ns"], p
-# time frames: sim time, up to the end of the 30 s run
-assert live["timeFrames"] > 20, live["timeFrames"]
+# time frames: sim time, never backwards, up to the end of the 30 s run (the monitor sends one per
+# 50 ms of wall time when sim time moved, so how many depends on the run's pace: at least the few
+# the abort at 5 s and the end need)
+assert live["timeFrames"] >= 5 and live["timeBackwards"] == 0, (live["timeFrames"], live["timeBackwards"])
 assert 25e9 <= int(live["lastTimeNs"]) <= 30.1e9, live["lastTimeNs"]
 ref = live["refusals"]
 assert ref["wrongToken"]["level"] == 2 and ref["wrongToken"]["message"] == "refused: token: wrong", ref

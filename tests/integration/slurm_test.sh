@@ -87,10 +87,7 @@ assert a == b, [(x, y) for x, y in zip(a, b) if x != y]
 PY
 
 # 3. a bench that crashes, and a task cancelled in Slurm while its bench runs
-mkdir -p "$WORK/failbin"
-for b in "$BIN"/lunar-*; do ln -sf "$b" "$WORK/failbin/"; done
-rm "$WORK/failbin/lunar-bench"
-cat > "$WORK/failbin/lunar-bench" <<EOF
+wrapped_bench "$BIN" "$WORK/failbin" <<EOF
 #!/usr/bin/env bash
 case "\$2" in
   */fail/runs/0000/scenario.yaml) echo "about to crash" >&2; kill -SEGV \$\$ ;;
@@ -99,7 +96,6 @@ case "\$2" in
 esac
 exec "$BIN/lunar-bench" "\$@"
 EOF
-chmod +x "$WORK/failbin/lunar-bench"
 sed -e 's/^runs: 5/runs: 1/' -e 's/^name: smoke/name: fail/' -e "s|^base: \.\./|base: $SRC/deploy/|" "$CAMPAIGN" \
   > "$WORK/fail.yaml"
 rc=0

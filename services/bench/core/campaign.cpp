@@ -25,7 +25,7 @@ using lunar::yaml::fmt_number;
 using lunar::yaml::kInf;
 using lunar::yaml::Section;
 
-constexpr int kMaxRuns = 100'000;
+constexpr int kMaxRuns = kMaxCampaignRuns;
 
 /// A name of a campaign or case: 1 to max_len letters, digits, '_', '.' or '-', starting with a
 /// letter or digit (it names folders).
@@ -352,7 +352,7 @@ Campaign load_campaign(const std::string& path, std::vector<RunPlan>* plans) {
 namespace {
 
 Campaign parse_campaign_unguarded(const std::string& yaml_text, const std::string& file, const std::string& dir,
-                                  std::vector<RunPlan>* plans) {
+                                  std::vector<RunPlan>* plans, int max_runs) {
   Campaign c;
   c.file = file;
   c.dir = dir;
@@ -584,8 +584,8 @@ Campaign parse_campaign_unguarded(const std::string& yaml_text, const std::strin
   for (const Sweep& w : c.sweeps) {
     total *= static_cast<double>(w.values.size());
   }
-  if (total > kMaxRuns) {
-    top.fail("runs", fmt_number(total) + " runs in all", "at most " + std::to_string(kMaxRuns));
+  if (total > std::min(max_runs, kMaxRuns)) {
+    top.fail("runs", fmt_number(total) + " runs in all", "at most " + std::to_string(std::min(max_runs, kMaxRuns)));
   }
   // Every run's scenario must load: a sweep value or a draw out of a field's bounds is the
   // campaign's error, found before the first run starts.
@@ -599,8 +599,8 @@ Campaign parse_campaign_unguarded(const std::string& yaml_text, const std::strin
 }  // namespace
 
 Campaign parse_campaign(const std::string& yaml_text, const std::string& file, const std::string& dir,
-                        std::vector<RunPlan>* plans) {
-  return lunar::yaml::guarded(file, [&] { return parse_campaign_unguarded(yaml_text, file, dir, plans); });
+                        std::vector<RunPlan>* plans, int max_runs) {
+  return lunar::yaml::guarded(file, [&] { return parse_campaign_unguarded(yaml_text, file, dir, plans, max_runs); });
 }
 
 std::vector<RunPlan> plan_runs(const Campaign& c) {

@@ -8,15 +8,6 @@
 namespace lunar::bench {
 namespace {
 
-/// s as one word of /bin/sh: in single quotes, each ' as '\''.
-std::string shell_word(const std::string& s) {
-  std::string q = "'";
-  for (const char ch : s) {
-    q += ch == '\'' ? std::string("'\\''") : std::string(1, ch);
-  }
-  return q + "'";
-}
-
 /// A name Slurm and a shell take as one word: letters, digits, - _ . (others become _).
 std::string job_name_of(const std::string& campaign) {
   std::string n = "lunar-" + campaign;
@@ -56,6 +47,14 @@ std::vector<std::pair<std::string, std::string>> words_of(const std::string& lin
 }
 
 }  // namespace
+
+std::string shell_word(const std::string& s) {
+  std::string q = "'";
+  for (const char ch : s) {
+    q += ch == '\'' ? std::string("'\\''") : std::string(1, ch);
+  }
+  return q + "'";
+}
 
 int slurm_time_limit_min(const std::vector<SlurmTask>& tasks) {
   double longest_s = 0.0;

@@ -286,15 +286,6 @@ nlohmann::json statistics(const Campaign& c, const std::vector<RunResult>& resul
       {"causes", causes}};
 }
 
-/// s as one word of /bin/sh: in single quotes, each ' as '\''.
-std::string shell_quoted(const std::string& s) {
-  std::string q = "'";
-  for (const char ch : s) {
-    q += ch == '\'' ? std::string("'\\''") : std::string(1, ch);
-  }
-  return q + "'";
-}
-
 /// The report's plots, drawn by gnuplot into SVG (none, with a warning, when it fails). The
 /// touchdown plots only when some run touched down; against each swept field the vertical speed
 /// at touchdown, or else the first limit's value (an open-loop sweep's trajectory error).
@@ -382,7 +373,7 @@ std::vector<std::pair<std::string, std::string>> draw_plots(const Campaign& c, c
     return out;
   }
   write_text(work / "plots.gp", g.str());
-  const std::string cmd = "cd " + shell_quoted(work.string()) + " && gnuplot plots.gp > gnuplot.log 2>&1";
+  const std::string cmd = "cd " + shell_word(work.string()) + " && gnuplot plots.gp > gnuplot.log 2>&1";
   const int rc = std::system(cmd.c_str());
   if (rc != 0) {
     std::cerr << "lunar-bench campaign: warning: the plots were not drawn (gnuplot exit " << rc << ", see "

@@ -13,9 +13,6 @@ namespace {
 constexpr std::uint32_t kImuValid = 1U;
 constexpr std::int64_t kNoticeHold_ns = 2'000'000'000;  // a command's outcome stays in the status 2 s
 const Vec3 kAltimeterBeam_B = -Vec3::UnitX();           // the altimeter looks along the thrust axis, down
-/// The minimum thrust/mass may exceed the planned terminal deceleration by this much [m/s^2]
-/// (beyond it the terminal descent cannot be flown near touchdown).
-constexpr double kMaxMinThrustExcess_mps2 = 10.0;
 /// Engine performance estimate: the measured specific force over the modelled thrust/mass,
 /// low-passed with this time constant [s], within these bounds, from cycles where the command
 /// held within this fraction of the previous one.
@@ -89,31 +86,6 @@ const char* handover_check_name(HandoverCheck c) {
   }
   return "?";
 }
-
-const char* Config::check() const noexcept {
-  if (rates.guidance_period_ns % rates.imu_period_ns != 0) {
-    return "rates.guidance_hz: the period must be a multiple of the IMU period";
-  }
-  if (rates.altimeter_period_ns % rates.imu_period_ns != 0 || rates.velocimeter_period_ns % rates.imu_period_ns != 0) {
-    return "rates: the altimeter and velocimeter periods must be multiples of the IMU period";
-  }
-  if (vehicle.throttle_min > vehicle.throttle_max) {
-    return "vehicle.throttle_min: must be <= vehicle.throttle_max";
-  }
-  if (vehicle.max_thrust_N * vehicle.throttle_min / (vehicle.dry_mass_kg + vehicle.propellant_kg) >
-      guidance.terminal_decel_mps2 + kMaxMinThrustExcess_mps2) {
-    return "vehicle.throttle_min: the minimum thrust cannot be held near touchdown";
-  }
-  return nullptr;
-}
-
-#if defined(__cpp_exceptions)
-void Config::validate(const char* file) const {
-  if (const char* e = check()) {
-    throw ConfigError(std::string(file) + ": " + e);
-  }
-}
-#endif
 
 GuidanceCore::GuidanceCore(const Config& cfg)
     : cfg_(cfg), moon_(cfg.moon), nav_(moon_, nav_config(cfg.sensors)), fit_{make_predictor(cfg)} {

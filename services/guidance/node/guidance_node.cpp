@@ -145,55 +145,39 @@ int run_guidance_node(const dds::ServiceOptions& opts) {
     const SampleIntake v = classify_sample(ts, t_g, newest);
     return opts.realtime && v == SampleIntake::kRejectFuture ? SampleIntake::kLater : v;
   };
-  // Moves the samples stamped <= t_g into the cycle's inputs (a sample that can never be taken
-  // leaves the head of its queue, rejected); true when the cycle may run.
-  const auto gather = [&]() -> bool {
-    while (imu_r.peek(imu_msg)) {
-      const std::int64_t ts = imu_msg.header().sim_time_ns();
-      const SampleIntake v = intake(ts, imu_done_ns);
+  // Moves the samples of one sensor's queue stamped <= t_g into the cycle (take(ts) with the
+  // sample in msg); a sample that can never be taken leaves the head of its queue, rejected.
+  const auto drain = [&](auto& reader, auto& msg, std::int64_t& newest_ns, const char* topic, const auto& take) {
+    while (reader.peek(msg)) {
+      const std::int64_t ts = msg.header().sim_time_ns();
+      const SampleIntake v = intake(ts, newest_ns);
       if (v == SampleIntake::kLater) {
         break;
       }
-      imu_r.pop(imu_msg);
+      reader.pop(msg);
       if (v != SampleIntake::kTake) {
-        reject("ImuSample", ts, v);
+        reject(topic, ts, v);
         continue;
       }
+      take(ts);
+      newest_ns = ts;
+    }
+  };
+  // Every sensor's samples for the cycle; true when the cycle may run.
+  const auto gather = [&]() -> bool {
+    drain(imu_r, imu_msg, imu_done_ns, "ImuSample", [&](std::int64_t) {
       if (in.imu_count < kMaxImuPerCycle) {
         in.imu[in.imu_count++] = to_core(imu_msg);
       } else {
         ++errors;
       }
-      imu_done_ns = ts;
-    }
-    while (alt_r.peek(alt_msg)) {
-      const std::int64_t ts = alt_msg.header().sim_time_ns();
-      const SampleIntake v = intake(ts, newest_alt_ns);
-      if (v == SampleIntake::kLater) {
-        break;
-      }
-      alt_r.pop(alt_msg);
-      if (v != SampleIntake::kTake) {
-        reject("AltimeterSample", ts, v);
-        continue;
-      }
+    });
+    drain(alt_r, alt_msg, newest_alt_ns, "AltimeterSample", [&](std::int64_t ts) {
       in.altimeter = AltimeterInput{ts, alt_msg.range_m(), alt_msg.valid(), alt_msg.contact()};
-      newest_alt_ns = ts;
-    }
-    while (vel_r.peek(vel_msg)) {
-      const std::int64_t ts = vel_msg.header().sim_time_ns();
-      const SampleIntake v = intake(ts, newest_vel_ns);
-      if (v == SampleIntake::kLater) {
-        break;
-      }
-      vel_r.pop(vel_msg);
-      if (v != SampleIntake::kTake) {
-        reject("VelocimeterSample", ts, v);
-        continue;
-      }
+    });
+    drain(vel_r, vel_msg, newest_vel_ns, "VelocimeterSample", [&](std::int64_t ts) {
       in.velocimeter = VelocimeterInput{ts, vec_from_array(vel_msg.v_rel_B_mps()), vel_msg.valid()};
-      newest_vel_ns = ts;
-    }
+    });
     const bool imu_ok = !sched.imu_due(t_g) || imu_done_ns >= t_g;
     if (opts.realtime) {
       // Real time: run once the IMU reached the cycle time (or went past it: a lost sample).

@@ -84,7 +84,7 @@ function command(client, statuses, body) {
 
 async function watch(url, token, outFile, abortAtS) {
   const out = {
-    serverInfo: null, channels: [], perTopic: {}, messages: [], statuses: [], timeFrames: 0, lastTimeNs: "0",
+    serverInfo: null, channels: [], perTopic: {}, messages: [], statuses: [], timeFrames: 0, timeBackwards: 0, lastTimeNs: "0",
     refusals: {}, abortSentAtNs: null, abortAccepted: null, abortPhaseAtNs: null, phases: [], probes: [],
   };
   const client = connect(url);
@@ -107,6 +107,7 @@ async function watch(url, token, outFile, abortAtS) {
   });
   client.on("time", ({ timestamp }) => {
     ++out.timeFrames;
+    if (BigInt(timestamp) < BigInt(out.lastTimeNs)) ++out.timeBackwards;
     out.lastTimeNs = timestamp.toString();
     if (abortState === "waiting" && Number(timestamp) >= abortAtS * 1e9) {
       abortState = "sending";

@@ -96,6 +96,17 @@ TEST(CampaignTest, BadFilesSayTheFileTheFieldTheValueAndTheBound) {
                      "]}\n")
                 .find("runs = 101000 runs in all: at most 100000"),
             std::string::npos);
+  // a lower bound of the caller's (the fuzz target's) counts every case and sweep point too
+  const std::string two_points =
+      std::string(kBase) + "runs: 40\nsweep:\n  - {field: vehicle.isp_s, values: [300, 310]}\n";
+  std::string lowered = "(no error)";
+  try {
+    (void)parse_campaign(two_points, "test.yaml", kDeploy, nullptr, 64);
+  } catch (const ConfigError& e) {
+    lowered = e.what();
+  }
+  EXPECT_NE(lowered.find("runs = 80 runs in all: at most 64"), std::string::npos) << lowered;
+  EXPECT_EQ(error_of(two_points), "(no error)");
 }
 
 TEST(CampaignTest, RunsAreEverySweepCombinationTimesTheSamplesTheFirstSweepOutermost) {

@@ -67,14 +67,20 @@ struct Campaign {
 
 struct RunPlan;
 
+/// The most runs a campaign may have in all (samples x cases x sweep points).
+inline constexpr int kMaxCampaignRuns = 100'000;
+
 /// Loads and validates a campaign file: throws ConfigError "FILE: FIELD = VALUE: BOUND" on the first
 /// bad field (including a dispersion or sweep of a field the scenario does not have, and any
 /// run whose resolved scenario would not load). The validation plans every run: with plans, they
 /// are kept there (what plan_runs would give).
 Campaign load_campaign(const std::string& path, std::vector<RunPlan>* plans = nullptr);
-/// The same from text; file names it in messages, dir resolves its relative paths.
+/// The same from text; file names it in messages, dir resolves its relative paths. max_runs
+/// lowers the bound on the runs in all (the fuzz target's, whose every input must plan in well
+/// under its time limit: a run takes about 1 ms to plan and check in a release build, 3.5 ms
+/// under the sanitizers).
 Campaign parse_campaign(const std::string& yaml_text, const std::string& file, const std::string& dir,
-                        std::vector<RunPlan>* plans = nullptr);
+                        std::vector<RunPlan>* plans = nullptr, int max_runs = kMaxCampaignRuns);
 
 /// One planned run.
 struct RunPlan {

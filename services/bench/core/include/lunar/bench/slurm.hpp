@@ -23,6 +23,9 @@ struct SlurmTask {
 /// Where in SlurmTask::argv the task's DDS domain goes.
 inline constexpr const char* kSlurmDomainWord = "{domain}";
 
+/// s as one word of /bin/sh: in single quotes, each ' as '\''.
+std::string shell_word(const std::string& s);
+
 /// The job array, as `lunar-bench campaign` declares it.
 struct SlurmArraySpec {
   std::string campaign;  ///< the campaign's name (the job's name is lunar-NAME)
