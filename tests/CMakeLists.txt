@@ -231,6 +231,11 @@ lunar_add_flight_test(NAME campaign SCRIPT campaign_test.sh TIMEOUT 900 PROCESSO
 # A service stopped (SIGSTOP) in a lockstep flight: named as stalled, everything stopped, exit 3,
 # the recording complete; each of the four services in turn.
 lunar_add_flight_test(NAME stall SCRIPT stall_test.sh TIMEOUT 400)
+# A service killed (SIGKILL, a kill_service fault) in a lockstep flight: seen within a second and
+# named; the monitor restarted into a second recording segment and the descent landed; the
+# monitor with the restart policy fail, the plant, the sensor emulator, the flight computer: the
+# run failed naming it, exit 3.
+lunar_add_flight_test(NAME restart SCRIPT restart_test.sh TIMEOUT 600)
 # lunar-bench campaign --engine slurm on a one-node Slurm cluster it starts (munge, slurmctld,
 # slurmd; stopped by pid): the local engine's results, --resume, a crash and a cancelled task, SIGINT.
 lunar_add_flight_test(NAME slurm SCRIPT slurm_test.sh TIMEOUT 900 PROCESSORS 2)

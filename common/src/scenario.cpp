@@ -121,9 +121,16 @@ Scenario parse_scenario_unguarded(const std::string& yaml_text, const std::strin
       Section s(list[i], file, "faults[" + std::to_string(i) + "]");
       FaultConfig f;
       f.type = s.text("type", "",
-                      {"engine_out", "thrust_loss", "imu_dropout", "imu_stuck", "imu_bias_jump", "altimeter_invalid"});
+                      {"engine_out", "thrust_loss", "imu_dropout", "imu_stuck", "imu_bias_jump", "altimeter_invalid",
+                       "kill_service"});
       if (f.type.empty()) {
         s.fail(s.field("type"), "<missing>", "must be given");
+      }
+      if (f.type == "kill_service") {
+        f.service = s.text("service", "", {"monitor", "plant", "imu", "guidance", "can-bridge"});
+        if (f.service.empty()) {
+          s.fail(s.field("service"), "<missing>", "kill_service needs the service to kill");
+        }
       }
       f.t_s = s.number("t_s", 0.0, 0.0, 86400.0);
       f.duration_s = s.number("duration_s", 0.0, 0.0, 86400.0);
@@ -186,6 +193,24 @@ Scenario parse_scenario_unguarded(const std::string& yaml_text, const std::strin
     }
     z.velocimeter_beams = static_cast<int>(beams);
     z.velocimeter_beam_cant_deg = s.number("velocimeter_beam_cant_deg", z.velocimeter_beam_cant_deg, 1.0, 60.0);
+    s.finish();
+  }
+  {
+    Section s = top.sub("restart");
+    sc.restart.monitor = s.text("monitor", "restart", {"restart", "fail"}) == "restart";
+    // Only the recorder restarts so far; a death of the others ends the run (said here, so a
+    // scenario never believes it asked for more).
+    for (const char* service : {"plant", "imu", "guidance", "can-bridge"}) {
+      if (const std::string v = s.text(service, "fail"); v != "fail") {
+        s.fail(s.field(service), v, "must be fail (only the monitor restarts so far)");
+      }
+    }
+    // (each restart takes a participant id of its own: kRestartParticipantIdBase + 1 to 10)
+    const double n = s.number("max_restarts", sc.restart.max_restarts, 0.0, 10.0);
+    if (n != std::floor(n)) {
+      s.fail(s.field("max_restarts"), fmt_number(n), "must be a whole number");
+    }
+    sc.restart.max_restarts = static_cast<int>(n);
     s.finish();
   }
   {

@@ -93,6 +93,33 @@ TEST(ScenarioTest, DefaultsFillAbsentFields) {
   EXPECT_EQ(sc.flight_file, "dir/f.yaml");  // relative to the scenario file
 }
 
+TEST(ScenarioTest, AKillServiceFaultAndTheRestartPolicyAreRead) {
+  const Scenario sc = parse_scenario(
+      with_flight(
+          "faults:\n  - {type: kill_service, service: monitor, t_s: 30}\nrestart: {monitor: fail, max_restarts: 2}\n"),
+      "x.yaml");
+  ASSERT_EQ(sc.faults.size(), 1u);
+  EXPECT_EQ(sc.faults[0].type, "kill_service");
+  EXPECT_EQ(sc.faults[0].service, "monitor");
+  EXPECT_DOUBLE_EQ(sc.faults[0].t_s, 30.0);
+  EXPECT_FALSE(sc.restart.monitor);
+  EXPECT_EQ(sc.restart.max_restarts, 2);
+  const Scenario defaults = parse_scenario(with_flight(""), "x.yaml");
+  EXPECT_TRUE(defaults.restart.monitor);
+  EXPECT_EQ(defaults.restart.max_restarts, 3);
+  EXPECT_EQ(error_of("faults:\n  - {type: kill_service, t_s: 3}\n"),
+            "test.yaml: faults[0].service = <missing>: kill_service needs the service to kill");
+  EXPECT_EQ(error_of("faults:\n  - {type: kill_service, service: bench, t_s: 3}\n"),
+            "test.yaml: faults[0].service = bench: must be one of can-bridge, guidance, imu, monitor, plant");
+  EXPECT_EQ(error_of("restart: {imu: restart}\n"),
+            "test.yaml: restart.imu = restart: must be fail (only the monitor restarts so far)");
+  EXPECT_EQ(error_of("restart: {monitor: again}\n"),
+            "test.yaml: restart.monitor = again: must be one of fail, restart");
+  EXPECT_EQ(error_of("restart: {max_restarts: 1.5}\n"),
+            "test.yaml: restart.max_restarts = 1.5: must be a whole number");
+  EXPECT_EQ(error_of("restart: {max_restarts: 11}\n"), "test.yaml: restart.max_restarts = 11: must be in [0, 10]");
+}
+
 TEST(ScenarioTest, TheFlightConfigurationIsRequiredAndTheGuidanceIsNotTheScenarios) {
   EXPECT_EQ(error_of("name: x\n", false),
             "test.yaml: flight = <missing>: must name the flight computer's configuration file (deploy/flight/)");

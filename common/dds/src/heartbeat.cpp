@@ -77,6 +77,10 @@ ServiceOptions parse_service_options(const std::string& process, int argc, char*
     app.add_option("--live-address", o.live_address, "the live stream's address (default 127.0.0.1)");
     app.add_option("--console-dir", o.console_dir, "the console's files, served on the live port")
         ->check(CLI::ExistingDirectory);
+    app.add_option("--segment", o.segment,
+                   "the recording's segment after a restart: OUT/recording-N.mcap, digest-N.json, trajectory-N.csv "
+                   "(0: recording.mcap, digest.json, trajectory.csv)")
+        ->check(CLI::Range(0, 999));
   }
   try {
     app.parse(argc, argv);

@@ -58,6 +58,9 @@ Participant::Participant(const ParticipantOptions& opts) : name_(opts.name) {
     throw ConfigError("DDS profiles " + opts.profiles_file + ": no participant profile " + opts.profile);
   }
   qos.name(opts.name);
+  if (opts.participant_id >= 0) {
+    qos.wire_protocol().participant_id = opts.participant_id;
+  }
   participant_ = factory->create_participant(opts.domain_id, qos);
   if (participant_ == nullptr) {
     throw DdsError("cannot create participant with profile " + opts.profile + " on domain " +

@@ -725,6 +725,13 @@ RunResult judge_run(const Campaign& c, const RunPlan& plan, int exit_code, const
   if (c.pass.zero_recording_gaps && r.gaps > 0) {
     r.failures.push_back("recording gaps = " + std::to_string(r.gaps) + ": must be 0");
   }
+  if (const std::size_t segments = summary.contains("recording_segments") && summary["recording_segments"].is_array()
+                                       ? summary["recording_segments"].size()
+                                       : 0;
+      c.pass.zero_recording_gaps && segments > 1) {
+    r.failures.push_back("recording segments = " + std::to_string(segments) +
+                         ": must be 1 (the monitor was restarted: what was written between its segments is lost)");
+  }
   if (c.pass.no_safe_mode) {
     if (!safe_mode_known) {
       r.failures.push_back(

@@ -10,6 +10,7 @@
 #include <limits>
 #include <map>
 #include <optional>
+#include <set>
 #include <sstream>
 #include <string_view>
 
@@ -28,6 +29,10 @@ namespace fs = std::filesystem;
 /// The readers of the bench's handover state: the monitor's recorder and the flight computer
 /// (lunar-guidance, or lunar-can-bridge for a board).
 constexpr int kHandoverReaders = 2;
+
+/// The participants' lease (deploy/profiles/lunar.xml leaseDuration): how long the others keep a
+/// killed participant's readers matched, and their reliable writers may block on them [s].
+constexpr double kParticipantLeaseS = 10.0;
 
 /// One process of a bench run.
 struct Service {
@@ -186,6 +191,9 @@ class Supervisor {
       argv.insert(argv.end(), opts_.bridge_args.begin(), opts_.bridge_args.end());
     }
     if (sv.name == "monitor") {
+      if (monitor_segment_ > 0) {
+        argv.insert(argv.end(), {"--segment", std::to_string(monitor_segment_)});
+      }
       if (opts_.live_port < 0) {
         argv.push_back("--no-live");
       } else {
@@ -235,8 +243,10 @@ class Supervisor {
     const double now_s = clock_.now_s();
     const double limit_s = opts_.heartbeat_timeout_s;
     // The bench itself was held (suspended, frozen, starved) between two looks: every service's
-    // silence since is the bench's, not theirs; they are given the limit afresh.
-    if (last_stall_check_s_ >= 0.0 && now_s - last_stall_check_s_ > limit_s / 2) {
+    // silence since is the bench's, not theirs; they are given the limit afresh. So too while a
+    // restart settles: the writers block on the dead reader's full history until its
+    // participant's lease runs out (kParticipantLeaseS).
+    if ((last_stall_check_s_ >= 0.0 && now_s - last_stall_check_s_ > limit_s / 2) || now_s < stall_grace_until_s_) {
       for (auto& kv : heard_at_s_) {
         kv.second = now_s;
       }
@@ -288,6 +298,87 @@ class Supervisor {
         return "lunar-" + n + " (pid " + std::to_string(pids_[n]) + ") died with exit code " + std::to_string(*c) +
                "; see " + log_path(n);
       }
+    }
+    return "";
+  }
+
+  /// The scenario's kill_service faults due at the truth's time: SIGKILL to the service's
+  /// current process, once each.
+  void apply_kill_faults() {
+    for (std::size_t i = 0; i < sc_.faults.size(); ++i) {
+      const FaultConfig& f = sc_.faults[i];
+      if (f.type != "kill_service" || kills_done_.count(i) != 0 || last_truth_.sim_time_ns < s_to_ns(f.t_s)) {
+        continue;
+      }
+      kills_done_.insert(i);
+      const pid_t pid = pids_.at(f.service);
+      spdlog::warn("fault kill_service: SIGKILL to lunar-{} (pid {}) at sim t = {:.3f} s (faults[{}], t_s {})",
+                   f.service, pid, ns_to_s(last_truth_.sim_time_ns), i, f.t_s);
+      killed_at_s_[pid] = clock_.now_s();
+      launcher_.kill(pid);
+    }
+  }
+
+  /// Every service that exited since the last look: restarted when the scenario's `restart:`
+  /// allows it, else the run's end: "lunar-NAME (pid P) died with exit code C; see LOG". ""
+  /// when the run goes on.
+  std::string handle_deaths() {
+    for (const auto& sv : services_) {
+      const std::string& n = sv.name;
+      const pid_t pid = pids_[n];
+      const std::optional<int> code = launcher_.poll(pid);
+      if (!code) {
+        continue;
+      }
+      const double now_s = clock_.now_s();
+      ServiceDeath d;
+      d.service = n;
+      d.pid = pid;
+      d.exit_code = *code;
+      d.sim_time_s = ns_to_s(last_truth_.sim_time_ns);
+      if (auto k = killed_at_s_.find(pid); k != killed_at_s_.end()) {
+        d.detected_after_s = now_s - k->second;
+      }
+      if (auto h = heard_at_s_.find(n); h != heard_at_s_.end()) {
+        d.since_heartbeat_s = now_s - h->second;
+      }
+      std::string what =
+          "lunar-" + n + " (pid " + std::to_string(pid) + ") died with exit code " + std::to_string(*code) +
+          (*code > 128 ? " (signal " + std::to_string(*code - 128) + ")" : std::string()) + "; see " + log_path(n);
+      const bool may_restart = n == "monitor" && sc_.restart.monitor;
+      if (!may_restart || restarts_[n] >= sc_.restart.max_restarts) {
+        d.action = "failed";
+        s_.deaths.push_back(d);
+        if (may_restart) {
+          what += " (restarted " + std::to_string(restarts_[n]) + " times already: restart.max_restarts " +
+                  std::to_string(sc_.restart.max_restarts) + ")";
+        }
+        return what;
+      }
+      ++restarts_[n];
+      ++monitor_segment_;
+      std::string error;
+      // The new process's log follows the old one's in the same file.
+      const pid_t fresh = launcher_.spawn(argv_of(sv), log_path(n), error);
+      if (fresh < 0) {
+        d.action = "failed";
+        s_.deaths.push_back(d);
+        return what + "; its restart failed: " + error;
+      }
+      d.action = "restarted";
+      d.new_pid = fresh;
+      d.segment = monitor_segment_;
+      s_.deaths.push_back(d);
+      pids_[n] = fresh;
+      all_.push_back(fresh);
+      heard_at_s_.erase(n);
+      last_hb_.erase(n);
+      stall_grace_until_s_ = now_s + kParticipantLeaseS + opts_.heartbeat_timeout_s;
+      spdlog::warn("{} at sim t = {:.3f} s{}; restarted as pid {} (restart {} of at most {}), recording segment {}",
+                   what, d.sim_time_s,
+                   d.detected_after_s ? fmt::format(", seen {:.0f} ms after the SIGKILL", *d.detected_after_s * 1e3)
+                                      : std::string(),
+                   fresh, restarts_[n], sc_.restart.max_restarts, monitor_segment_);
     }
     return "";
   }
@@ -409,7 +500,8 @@ class Supervisor {
         e = {Verdict::kAborted, "interrupted by signal"};
         break;
       }
-      if (const std::string d = dead_service(); !d.empty()) {
+      apply_kill_faults();
+      if (const std::string d = handle_deaths(); !d.empty()) {
         e = {Verdict::kFailed, d};
         break;
       }
@@ -505,17 +597,29 @@ class Supervisor {
         spdlog::info("removed shared memory {}/{} of this run's domain that no process uses", setup_.shm_dir, n);
       }
     }
-    // The monitor's digest of every sample of every writer.
-    std::ifstream dj(fs::path(s_.out_dir) / "digest.json");
-    if (dj) {
-      try {
-        const auto j = nlohmann::json::parse(dj);
-        s_.digest = j.value("digest", "");
-        s_.samples = j.value("samples", 0ULL);
-        s_.gaps = j.value("gaps", 0ULL);
-      } catch (const std::exception&) {
-        s_.message += " (digest.json unreadable)";
+    // The monitor's digest of every sample of every writer, segment by segment (one more per
+    // restart; a killed monitor's segment has none: its recording is cut short).
+    for (int g = 0; g <= monitor_segment_; ++g) {
+      const std::string suffix = g > 0 ? "-" + std::to_string(g) : "";
+      RecordingSegment seg;
+      seg.segment = g;
+      seg.file = (fs::path(s_.out_dir) / ("recording" + suffix + ".mcap")).string();
+      std::ifstream dj(fs::path(s_.out_dir) / ("digest" + suffix + ".json"));
+      if (dj) {
+        try {
+          const auto j = nlohmann::json::parse(dj);
+          s_.digest += (s_.digest.empty() ? "" : "+") + j.value("digest", std::string());
+          seg.complete = true;
+          seg.samples = j.value("samples", 0ULL);
+          seg.gaps = j.value("gaps", 0ULL);
+          seg.before_first = j.value("before_first", 0ULL);
+          s_.samples += seg.samples;
+          s_.gaps += seg.gaps;
+        } catch (const std::exception&) {
+          s_.message += " (digest" + suffix + ".json unreadable)";
+        }
       }
+      s_.segments.push_back(seg);
     }
     if (e.verdict != Verdict::kFailed && !opts_.realtime && s_.gaps > 0) {
       e.verdict = Verdict::kFailed;  // lockstep loses nothing: a gap is a fault of the bench
@@ -555,6 +659,11 @@ class Supervisor {
   std::map<std::string, ServiceHeartbeat> last_hb_;
   std::map<std::string, double> heard_at_s_;  ///< the bench's clock when each was last heard [s]
   double last_stall_check_s_ = -1.0;          ///< the bench's clock at the last stalled_service()
+  double stall_grace_until_s_ = -1.0;         ///< no stall is called before this (a restart settling)
+  std::map<std::string, int> restarts_;       ///< restarts so far, by service
+  int monitor_segment_ = 0;                   ///< the monitor's recording segment (its restarts)
+  std::set<std::size_t> kills_done_;          ///< kill_service faults applied (index in sc_.faults)
+  std::map<pid_t, double> killed_at_s_;       ///< the bench's clock at its SIGKILL of each pid
   TruthProgress last_truth_;
   std::optional<Touchdown> touchdown_;
   std::int64_t end_ns_ = 0;  ///< the plant's last instant, from its end report
@@ -572,6 +681,27 @@ std::string guidance_can_interface(const RunOptions& opts) {
   }
   throw ConfigError("--guidance " + opts.guidance +
                     ": must be dds or can:IFACE (a CAN interface name of 1 to 15 characters)");
+}
+
+void check_service_faults(const RunOptions& opts, const Scenario& sc) {
+  const std::vector<Service> services = services_of(opts);
+  for (std::size_t i = 0; i < sc.faults.size(); ++i) {
+    const FaultConfig& f = sc.faults[i];
+    if (f.type != "kill_service") {
+      continue;
+    }
+    const std::string field = sc.file + ": faults[" + std::to_string(i) + "]";
+    if (opts.inprocess) {
+      throw ConfigError(field + ".type = kill_service: needs the services as processes (not --inprocess)");
+    }
+    if (std::none_of(services.begin(), services.end(), [&](const Service& sv) { return sv.name == f.service; })) {
+      std::string names;
+      for (const auto& sv : services) {
+        names += (names.empty() ? "" : ", ") + sv.name;
+      }
+      throw ConfigError(field + ".service = " + f.service + ": not a service of this run (" + names + ")");
+    }
+  }
 }
 
 RunSummary begin_summary(const RunOptions& opts, const Scenario& sc) {

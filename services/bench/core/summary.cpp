@@ -105,6 +105,29 @@ nlohmann::json to_json(const RunSummary& s) {
   j["message"] = s.message;
   j["guidance_aborted"] = s.guidance_aborted;
   j["safe_mode_entries"] = s.safe_mode_entries ? nlohmann::json(*s.safe_mode_entries) : nlohmann::json(nullptr);
+  const auto opt = [](const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); };
+  j["service_deaths"] = nlohmann::json::array();
+  for (const auto& d : s.deaths) {
+    j["service_deaths"].push_back({{"service", d.service},
+                                   {"pid", d.pid},
+                                   {"exit_code", d.exit_code},
+                                   {"signal", d.exit_code > 128 ? nlohmann::json(d.exit_code - 128) : nullptr},
+                                   {"sim_time_s", d.sim_time_s},
+                                   {"detected_after_s", opt(d.detected_after_s)},
+                                   {"since_heartbeat_s", opt(d.since_heartbeat_s)},
+                                   {"action", d.action},
+                                   {"new_pid", d.new_pid},
+                                   {"segment", d.segment}});
+  }
+  j["recording_segments"] = nlohmann::json::array();
+  for (const auto& g : s.segments) {
+    j["recording_segments"].push_back({{"segment", g.segment},
+                                       {"file", g.file},
+                                       {"complete", g.complete},
+                                       {"samples", g.samples},
+                                       {"gaps", g.gaps},
+                                       {"before_first", g.before_first}});
+  }
   j["out_dir"] = s.out_dir;
   return j;
 }
@@ -134,6 +157,17 @@ std::string human_summary(const RunSummary& s) {
   }
   for (const auto& l : s.limits) {
     os << "limit " << l.name << " <= " << l.limit << ": " << l.value << " " << (l.pass ? "PASS" : "FAIL") << "\n";
+  }
+  for (const auto& d : s.deaths) {
+    os << "service " << d.service << " pid " << d.pid << " died (exit " << d.exit_code << ") at t = " << d.sim_time_s
+       << " s: " << d.action;
+    if (d.action == "restarted") {
+      os << " as pid " << d.new_pid;
+    }
+    if (d.detected_after_s) {
+      os << ", seen " << *d.detected_after_s * 1e3 << " ms after the bench's SIGKILL";
+    }
+    os << "\n";
   }
   for (const auto& p : s.processes) {
     os << "process " << p.name << " pid " << p.pid << " exit "

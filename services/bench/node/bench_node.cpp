@@ -222,6 +222,7 @@ class DdsTransport final : public BenchTransport {
 int run_bench(const RunOptions& opts, ProcessLauncher& launcher) {
   const Scenario sc = load_scenario(opts.scenario_file);
   load_flight_for(sc);  // refused at start (exit 2) when it contradicts the scenario
+  check_service_faults(opts, sc);
   RunSummary s = begin_summary(opts, sc);
   SteadyClock clock;
   if (opts.inprocess) {

@@ -784,7 +784,17 @@ int run_campaign(const CampaignOptions& opts) {
     const RunPlan& p = plans[static_cast<std::size_t>(idx)];
     const fs::path d = out / "runs" / p.id;
     const nlohmann::json summary = read_json(d / "run.json");
-    const nlohmann::json digest = read_json(d / "out" / "digest.json");
+    // the monitor's digest: of its newest complete segment when it was restarted mid-run
+    std::string digest_file = "digest.json";
+    if (summary.is_object() && summary.contains("recording_segments") && summary["recording_segments"].is_array()) {
+      for (const auto& g : summary["recording_segments"]) {
+        const int k = g.value("segment", 0);
+        if (g.value("complete", false)) {
+          digest_file = k > 0 ? "digest-" + std::to_string(k) + ".json" : "digest.json";
+        }
+      }
+    }
+    const nlohmann::json digest = read_json(d / "out" / digest_file);
     std::string hint = runner_hint;
     if (hint.empty() && code >= 128) {
       hint = "the bench died of signal " + std::to_string(code - 128) + " (" + strsignal(code - 128) +

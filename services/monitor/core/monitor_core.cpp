@@ -11,13 +11,26 @@ void StreamTracker::add(const std::string& topic, const std::string& source, std
     } else if (seq > s.last_seq + 1) {
       s.gaps += seq - s.last_seq - 1;
     }
-  } else if (seq > 1) {
-    s.gaps += seq - 1;  // the first samples of this writer never arrived
+  } else {
+    s.first_seq = seq;
+    if (seq > 1 && joined_mid_run_) {
+      s.before_first = seq - 1;  // sent before this recorder existed
+    } else if (seq > 1) {
+      s.gaps += seq - 1;  // the first samples of this writer never arrived
+    }
   }
   ++s.samples;
   s.last_seq = seq;
   s.last_sim_time_ns = sim_time_ns;
   s.digest.add(bytes, size);
+}
+
+std::uint64_t StreamTracker::total_before_first() const {
+  std::uint64_t n = 0;
+  for (const auto& [k, s] : streams_) {
+    n += s.before_first;
+  }
+  return n;
 }
 
 std::uint64_t StreamTracker::total_gaps() const {

@@ -257,10 +257,18 @@ int run_monitor_node(const dds::ServiceOptions& opts) {
       opts.out_dir.empty() ? std::filesystem::path(".") : std::filesystem::path(opts.out_dir);
   std::filesystem::create_directories(out_dir);
 
+  // A restart's segment N: recording-N.mcap, digest-N.json, trajectory-N.csv beside the first's.
+  const std::string suffix = opts.segment > 0 ? "-" + std::to_string(opts.segment) : "";
+  const std::filesystem::path recording_file = out_dir / ("recording" + suffix + ".mcap");
+  const std::filesystem::path digest_file = out_dir / ("digest" + suffix + ".json");
+  const std::filesystem::path trajectory_file = out_dir / ("trajectory" + suffix + ".csv");
+  if (opts.segment > 0) {
+    spdlog::warn("restarted mid-run: recording segment {} into {}", opts.segment, recording_file.string());
+  }
   McapWriter mcap;
   McapWriterOptions mo;
   mo.library = std::string("lunar-monitor ") + LUNAR_VERSION;
-  if (!mcap.open((out_dir / "recording.mcap").string(), mo)) {
+  if (!mcap.open(recording_file.string(), mo)) {
     // A file that cannot be created is a bad --out (exit 2); one that cannot be written, a
     // failure of the run (exit 3).
     if (!mcap.is_open()) {
@@ -274,11 +282,12 @@ int run_monitor_node(const dds::ServiceOptions& opts) {
   run_metadata.insert({{"scenario_file", opts.scenario_file},
                        {"domain_id", std::to_string(dds::resolve_domain_id(opts.domain_id))},
                        {"fastdds_version", FASTRTPS_VERSION_STR},
-                       {"profiles_file", opts.profiles_file}});
+                       {"profiles_file", opts.profiles_file},
+                       {"segment", std::to_string(opts.segment)}});
   mcap.add_metadata("lunar_run", run_metadata);
   mcap.add_attachment(std::filesystem::path(opts.scenario_file).filename().string(), "application/yaml", 0, unix_ns(),
                       file_text(opts.scenario_file));
-  StreamTracker tracker;
+  StreamTracker tracker(opts.segment > 0);
   Liveness liveness(2'000'000'000);
   // The flown trajectory in the paper's variables (OUT/trajectory.csv), from every truth sample.
   TrajectoryRecorder trajectory{MoonModel(sc.moon)};
@@ -286,8 +295,8 @@ int run_monitor_node(const dds::ServiceOptions& opts) {
   LiveTap tap;
   dds::Waker waker;
   dds::ShutdownSignal shutdown(&waker);
-  dds::Participant participant(
-      {dds::resolve_domain_id(opts.domain_id), opts.profiles_file, "lunar_participant", "monitor"});
+  dds::Participant participant({dds::resolve_domain_id(opts.domain_id), opts.profiles_file, "lunar_participant",
+                                "monitor", opts.segment > 0 ? dds::kRestartParticipantIdBase + opts.segment : -1});
   // Reliable in both modes: in real time the writers are reliable (KEEP_LAST) for the recorder's
   // sake while the control loop reads best effort (deploy/profiles/lunar.xml).
   const std::string rprof = "lunar_record_reader";
@@ -630,7 +639,8 @@ int run_monitor_node(const dds::ServiceOptions& opts) {
     std::map<std::string, std::string> streams = {{"gaps_total", std::to_string(tracker.total_gaps())},
                                                   {"samples_total", std::to_string(tracker.total_samples())}};
     for (const auto& [key, s] : tracker.streams()) {
-      streams[key] = fmt::format("samples={} gaps={} out_of_order={}", s.samples, s.gaps, s.out_of_order);
+      streams[key] = fmt::format("samples={} gaps={} out_of_order={} first_seq={} before_first={}", s.samples, s.gaps,
+                                 s.out_of_order, s.first_seq, s.before_first);
     }
     mcap.add_metadata("lunar_streams", streams);
   }
@@ -649,6 +659,8 @@ int run_monitor_node(const dds::ServiceOptions& opts) {
   j["digest"] = tracker.combined_digest();
   j["samples"] = tracker.total_samples();
   j["gaps"] = tracker.total_gaps();
+  j["segment"] = opts.segment;
+  j["before_first"] = tracker.total_before_first();
   j["mode"] = opts.realtime ? "realtime" : "lockstep";
   j["stale_heartbeat_events"] = stale_events;
   {
@@ -674,20 +686,19 @@ int run_monitor_node(const dds::ServiceOptions& opts) {
                {"client_errors", live_stats.client_errors}};
   nlohmann::json streams = nlohmann::json::object();
   for (const auto& [key, s] : tracker.streams()) {
-    streams[key] = {{"samples", s.samples},
-                    {"gaps", s.gaps},
-                    {"out_of_order", s.out_of_order},
-                    {"last_sim_time_ns", s.last_sim_time_ns},
+    streams[key] = {{"samples", s.samples},           {"gaps", s.gaps},
+                    {"out_of_order", s.out_of_order}, {"first_seq", s.first_seq},
+                    {"before_first", s.before_first}, {"last_sim_time_ns", s.last_sim_time_ns},
                     {"digest", s.digest.hex()}};
   }
   j["streams"] = streams;
-  std::ofstream(out_dir / "digest.json") << j.dump(2) << "\n";
+  std::ofstream(digest_file) << j.dump(2) << "\n";
   {
-    std::ofstream csv(out_dir / "trajectory.csv");
+    std::ofstream csv(trajectory_file);
     trajectory.write_csv(csv);
     csv.flush();
     if (!csv) {
-      spdlog::error("{}: cannot write", (out_dir / "trajectory.csv").string());
+      spdlog::error("{}: cannot write", trajectory_file.string());
     }
   }
   spdlog::info("trajectory: {} rows from {} truth samples ({} ignored){}", trajectory.rows().size(),

@@ -399,7 +399,10 @@ TEST(BenchRunTest, AServiceThatDiesIsNamedWithItsExitCodeAndLogAndItsSharedMemor
 
   EXPECT_EQ(rc, kExitServiceFailed);
   EXPECT_EQ(b.s.verdict, Verdict::kFailed);
-  EXPECT_EQ(b.s.message, "lunar-imu (pid 1002) died with exit code 137; see " + b.log_of("imu"));
+  EXPECT_EQ(b.s.message, "lunar-imu (pid 1002) died with exit code 137 (signal 9); see " + b.log_of("imu"));
+  ASSERT_EQ(b.s.deaths.size(), 1u);
+  EXPECT_EQ(b.s.deaths[0].action, "failed");
+  EXPECT_FALSE(b.s.deaths[0].detected_after_s);  // not the bench's own kill
   EXPECT_EQ(b.sent_commands(), (std::vector<ControlCommand>{ControlCommand::kStart, ControlCommand::kStop}));
   EXPECT_NEAR(b.transport.sent[1].first, 3.0, 1e-9);
   // STOP, 20 s for the others to exit on their own, then SIGTERM by PID: the dead one is left alone
@@ -409,6 +412,113 @@ TEST(BenchRunTest, AServiceThatDiesIsNamedWithItsExitCodeAndLogAndItsSharedMemor
   EXPECT_EQ(b.exit_codes(), (std::vector<std::optional<int>>{0, 0, 137, 0}));
   EXPECT_FALSE(fs::exists(b.dir / "shm" / "fastrtps_port_of_imu"));
   EXPECT_TRUE(fs::exists(b.dir / "shm" / "fastrtps_before"));
+}
+
+// GIVEN a scenario whose monitor is killed at 3 s of sim time (a kill_service fault) and the
+// default restart policy WHEN the truth reaches 3 s THEN the bench sends SIGKILL to the monitor,
+// sees it dead on its next look, starts a new one recording segment 1, and the run goes on to
+// its landing; the summary has the death, both segments and the second one's digest.
+TEST(BenchRunTest, AKilledMonitorIsRestartedIntoANewRecordingSegmentAndTheRunGoesOn) {
+  FakeBench b("restart");
+  FaultConfig kill;
+  kill.type = "kill_service";
+  kill.service = "monitor";
+  kill.t_s = 3.0;
+  b.sc.faults.push_back(kill);
+  b.all_report(0.5, ServiceState::kReady);
+  b.all_report(0.6, ServiceState::kRunning);
+  b.transport.at(2.0, [&] { b.transport.truth({2'000'000'000LL, 5000.0, 100.0}); });
+  b.transport.at(3.2, [&] { b.transport.truth({3'100'000'000LL, 4000.0, 90.0}); });
+  b.transport.at(4.0, [&] {
+    std::ofstream(fs::path(b.opts.out_dir) / "digest-1.json")
+        << R"({"digest": "abc", "samples": 120, "gaps": 0, "before_first": 40})";
+  });
+  b.lands_at(6.0);
+  b.services_exit_on_stop();
+
+  const int rc = b.run();
+
+  EXPECT_EQ(rc, kExitOk) << b.s.message;
+  EXPECT_EQ(b.s.verdict, Verdict::kLanded);
+  EXPECT_EQ(b.launcher.killed.front(), kMonitor);
+  ASSERT_EQ(b.launcher.spawned.size(), 5u);
+  const std::vector<std::string>& again = b.launcher.spawned[4];
+  EXPECT_EQ(again[0], "/opt/lunar/bin/lunar-monitor");
+  const auto seg = std::find(again.begin(), again.end(), "--segment");
+  ASSERT_NE(seg, again.end());
+  EXPECT_EQ(*(seg + 1), "1");
+  ASSERT_EQ(b.s.deaths.size(), 1u);
+  const ServiceDeath& d = b.s.deaths[0];
+  EXPECT_EQ(d.service, "monitor");
+  EXPECT_EQ(d.pid, kMonitor);
+  EXPECT_EQ(d.exit_code, 137);
+  EXPECT_EQ(d.action, "restarted");
+  EXPECT_EQ(d.new_pid, 1004);
+  EXPECT_EQ(d.segment, 1);
+  EXPECT_NEAR(d.sim_time_s, 3.1, 1e-9);
+  ASSERT_TRUE(d.detected_after_s);
+  EXPECT_LT(*d.detected_after_s, 0.2);  // the next look of the bench's loop
+  ASSERT_EQ(b.s.segments.size(), 2u);
+  EXPECT_FALSE(b.s.segments[0].complete);  // the killed one wrote no digest
+  EXPECT_TRUE(b.s.segments[1].complete);
+  EXPECT_EQ(b.s.segments[1].before_first, 40u);
+  EXPECT_EQ(b.s.samples, 120u);
+  EXPECT_EQ(b.s.digest, "abc");
+  const nlohmann::json j = b.summary_json();
+  EXPECT_EQ(j["service_deaths"][0]["signal"], 9);
+  EXPECT_EQ(j["recording_segments"][1]["file"], (fs::path(b.opts.out_dir) / "recording-1.mcap").string());
+  // the new monitor was stopped with the others at the end (the fake's old pid stays dead)
+  EXPECT_NE(std::find(b.launcher.terminated.begin(), b.launcher.terminated.end(), 1004), b.launcher.terminated.end());
+}
+
+// GIVEN `restart: monitor: fail`, or restarts used up WHEN the monitor dies THEN the run ends
+// failed naming it.
+TEST(BenchRunTest, AMonitorDeathFailsTheRunWhenThePolicySaysFailOrItsRestartsAreUsedUp) {
+  for (const bool used_up : {false, true}) {
+    FakeBench b(used_up ? "restarts_used_up" : "policy_fail");
+    b.sc.restart.monitor = used_up;
+    b.sc.restart.max_restarts = 0;
+    b.all_report(0.5, ServiceState::kReady);
+    b.transport.at(3.0, [&] { b.launcher.exit(kMonitor, 137); });
+    b.services_exit_on_stop();
+
+    const int rc = b.run();
+
+    EXPECT_EQ(rc, kExitServiceFailed);
+    EXPECT_EQ(b.s.verdict, Verdict::kFailed);
+    EXPECT_EQ(b.s.message.rfind("lunar-monitor (pid 1000) died with exit code 137 (signal 9); see ", 0), 0u)
+        << b.s.message;
+    EXPECT_EQ(b.s.message.find("restart.max_restarts 0") != std::string::npos, used_up) << b.s.message;
+    EXPECT_EQ(b.launcher.spawned.size(), 4u);  // none restarted
+  }
+}
+
+// A kill_service fault in process, or of a service the run does not have: refused at start.
+TEST(BenchRunTest, AKillServiceFaultThatCannotApplyIsRefusedNamingTheFault) {
+  FakeBench b("kill_checks");
+  FaultConfig kill;
+  kill.type = "kill_service";
+  kill.service = "guidance";
+  b.sc.faults.push_back(kill);
+  EXPECT_NO_THROW(check_service_faults(b.opts, b.sc));
+  b.opts.guidance = "can:vcan0";
+  try {
+    check_service_faults(b.opts, b.sc);
+    ADD_FAILURE() << "no error";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(std::string(e.what()), b.sc.file +
+                                         ": faults[0].service = guidance: not a service of this run "
+                                         "(monitor, plant, imu, can-bridge)");
+  }
+  b.opts.guidance = "dds";
+  b.opts.inprocess = true;
+  try {
+    check_service_faults(b.opts, b.sc);
+    ADD_FAILURE() << "no error";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              b.sc.file + ": faults[0].type = kill_service: needs the services as processes (not --inprocess)");
+  }
 }
 
 TEST(BenchRunTest, AFailedHeartbeatEndsTheRunNamingTheService) {

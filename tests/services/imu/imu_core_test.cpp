@@ -176,10 +176,10 @@ namespace {
 
 TEST(ImuCoreTest, InjectedSensorFaultsShowInTheSampleStatus) {
   Scenario sc;
-  sc.faults.push_back(FaultConfig{"imu_dropout", 1.0, 0.5, 0, 0, 0});
-  sc.faults.push_back(FaultConfig{"imu_stuck", 2.0, 0.5, 0, 0, 0});
-  sc.faults.push_back(FaultConfig{"altimeter_invalid", 3.0, 0.5, 0, 0, 0});
-  sc.faults.push_back(FaultConfig{"imu_bias_jump", 4.0, 0.0, 0, 3600.0, 0});  // 1 deg/s
+  sc.faults.push_back(FaultConfig{"imu_dropout", 1.0, 0.5, 0, 0, 0, ""});
+  sc.faults.push_back(FaultConfig{"imu_stuck", 2.0, 0.5, 0, 0, 0, ""});
+  sc.faults.push_back(FaultConfig{"altimeter_invalid", 3.0, 0.5, 0, 0, 0, ""});
+  sc.faults.push_back(FaultConfig{"imu_bias_jump", 4.0, 0.0, 0, 3600.0, 0, ""});  // 1 deg/s
   ImuCore core(Config{sc});
   const auto out = hover(core, sc, 1000);  // 5 s
   const auto at = [&](double t_s) { return out[static_cast<std::size_t>(t_s * 200) - 1]; };

@@ -20,6 +20,28 @@ TEST(MonitorCoreTest, SequenceGapsAndReorderingAreCountedPerStream) {
   EXPECT_EQ(t.total_samples(), 5u);
 }
 
+// A recorder restarted mid-run (a new segment) finds every writer well into its sequence: what
+// came before its first sample is before_first, not a gap; a gap after it still is one.
+TEST(MonitorCoreTest, ARecorderThatJoinedMidRunCountsWhatCameBeforeItApartFromGaps) {
+  StreamTracker t(true);
+  const std::uint8_t b[2] = {1, 2};
+  t.add("lunar/TruthState", "plant", 4001, 0, b, 2);
+  t.add("lunar/TruthState", "plant", 4002, 5, b, 2);
+  t.add("lunar/TruthState", "plant", 4005, 20, b, 2);  // 4003 and 4004 missing
+  t.add("lunar/ImuSample", "imu", 1, 0, b, 2);         // a writer that started after it
+  const StreamStats& truth = t.streams().at("lunar/TruthState/plant");
+  EXPECT_EQ(truth.first_seq, 4001u);
+  EXPECT_EQ(truth.before_first, 4000u);
+  EXPECT_EQ(truth.gaps, 2u);
+  EXPECT_EQ(t.streams().at("lunar/ImuSample/imu").before_first, 0u);
+  EXPECT_EQ(t.total_before_first(), 4000u);
+  EXPECT_EQ(t.total_gaps(), 2u);
+  StreamTracker first;  // the run's first recorder: the same start is a gap
+  first.add("lunar/TruthState", "plant", 4001, 0, b, 2);
+  EXPECT_EQ(first.total_gaps(), 4000u);
+  EXPECT_EQ(first.total_before_first(), 0u);
+}
+
 TEST(MonitorCoreTest, DigestDependsOnEveryByteAndOnOrder) {
   const std::uint8_t a[3] = {1, 2, 3};
   const std::uint8_t b[3] = {1, 2, 4};

@@ -133,8 +133,8 @@ TEST(PlantCoreTest, ForbiddenThrottleBandHoldsTheNearerEdge) {
 
 TEST(PlantCoreTest, EngineOutAndThrustLossFaultsActAtTheirTime) {
   Scenario sc = base();
-  sc.faults.push_back(FaultConfig{"thrust_loss", 1.0, 0.0, 0.25, 0.0, 0.0});
-  sc.faults.push_back(FaultConfig{"engine_out", 2.0, 0.0, 0.0, 0.0, 0.0});
+  sc.faults.push_back(FaultConfig{"thrust_loss", 1.0, 0.0, 0.25, 0.0, 0.0, ""});
+  sc.faults.push_back(FaultConfig{"engine_out", 2.0, 0.0, 0.0, 0.0, 0.0, ""});
   PlantCore p(Config{sc});
   const Command burn = hold(p, true, 1.0);
   p.step(sc.rates.bus_step_ns, burn);

@@ -48,12 +48,24 @@ struct StartConfig {
 
 /// A fault injected at a sim time.
 struct FaultConfig {
-  std::string type;  ///< engine_out | thrust_loss | imu_dropout | imu_stuck | imu_bias_jump | altimeter_invalid
+  /// engine_out | thrust_loss | imu_dropout | imu_stuck | imu_bias_jump | altimeter_invalid |
+  /// kill_service (the bench sends SIGKILL to `service` once the truth reaches t_s)
+  std::string type;
   double t_s = 0.0;
   double duration_s = 0.0;  ///< 0: until the end (for interval faults)
   double fraction = 0.0;    ///< thrust_loss: fraction of the maximum thrust lost
   double gyro_dph = 0.0;    ///< imu_bias_jump: added gyro bias, every axis [deg/h]
   double accel_ug = 0.0;    ///< imu_bias_jump: added accel bias, every axis [micro g]
+  std::string service;      ///< kill_service: monitor | plant | imu | guidance | can-bridge
+};
+
+/// What the bench does when a service dies mid-run (`restart:`): restart it, or end the run
+/// failed naming it.
+struct RestartConfig {
+  /// The monitor restarts and records into a new segment (OUT/recording-N.mcap, N = 1, 2, ...).
+  bool monitor = true;
+  /// Restarts of one service before its next death fails the run.
+  int max_restarts = 3;
 };
 
 /// Initial orbit, Keplerian elements about the Moon's centre in MCI.
@@ -158,6 +170,7 @@ struct Scenario {
   LimitsConfig limits;
   CrashConfig crash;
   std::vector<FaultConfig> faults;
+  RestartConfig restart;
   HandoverConfig handover;
   std::vector<CommandConfig> commands;    ///< in time order
   std::string expect_verdict = "landed";  ///< the verdict that passes (e.g. no_touchdown for open loop)

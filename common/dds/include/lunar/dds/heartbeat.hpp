@@ -45,6 +45,8 @@ struct ServiceOptions {
   std::string live_address = "127.0.0.1";
   /// Monitor: the console's files, served over HTTP on the live port ("": none).
   std::string console_dir;
+  /// Monitor: the recording's segment, 1 and up after a restart mid-run (its files get "-N").
+  int segment = 0;
 };
 
 /// Parses the services' common options (exits 2 with one line on bad options, 0 on --help).

@@ -20,11 +20,20 @@ class DdsError : public std::runtime_error {
 };
 
 /// How to create a participant.
+/// The first participant id of restarted services (+1 for each restart). Ids up to 119 keep the
+/// UDP ports inside their domain's 250 (7400 + 250 * domain + 10 + 2 * id).
+inline constexpr int kRestartParticipantIdBase = 100;
+
 struct ParticipantOptions {
   int domain_id = 0;
   std::string profiles_file;                  ///< XML profiles (deploy/profiles/lunar.xml)
   std::string profile = "lunar_participant";  ///< participant profile name in that file
   std::string name;                           ///< participant name seen in discovery
+  /// The RTPS participant id (-1: the first free one). A restarted service takes
+  /// kRestartParticipantIdBase + its restart: never the killed one's, whose shared-memory port
+  /// is still full of what the writers pushed into it after the kill (a new participant that got
+  /// the same id, and so the same port, received nothing over shared memory).
+  int participant_id = -1;
 };
 
 /// Default profiles file: $LUNAR_DDS_PROFILES, else the source tree's deploy/profiles/lunar.xml.

@@ -69,6 +69,10 @@ struct BenchSetup {
 inline constexpr double kStopWaitS = 20.0;
 inline constexpr double kTerminateGraceS = 20.0;
 
+/// Throws ConfigError naming the fault when a kill_service fault cannot apply: in process, or a
+/// service this run does not have (guidance in a run with a CAN flight computer).
+void check_service_faults(const RunOptions& opts, const Scenario& sc);
+
 /// The summary's context (scenario, file, output directory); creates OUT/logs.
 RunSummary begin_summary(const RunOptions& opts, const Scenario& sc);
 

@@ -20,6 +20,32 @@ struct ProcessRecord {
   std::optional<int> exit_code;  ///< null when it never started
 };
 
+/// A service that died mid-run, and what the bench did about it (the scenario's `restart:`).
+struct ServiceDeath {
+  std::string service;
+  int pid = 0;
+  int exit_code = 0;        ///< 128 + the signal when a signal killed it
+  double sim_time_s = 0.0;  ///< the truth's time when the bench saw the death [s]
+  /// From the bench's own SIGKILL (a kill_service fault) to the exit seen [s]; nullopt when the
+  /// bench did not kill it.
+  std::optional<double> detected_after_s;
+  /// From its last heartbeat to the exit seen [s] (nullopt: never heard).
+  std::optional<double> since_heartbeat_s;
+  std::string action;  ///< "restarted" or "failed"
+  int new_pid = 0;     ///< restarted: the new process
+  int segment = 0;     ///< restarted monitor: its recording segment
+};
+
+/// One segment of the recording: the first, and one more per restart of the monitor.
+struct RecordingSegment {
+  int segment = 0;
+  std::string file;       ///< OUT/recording.mcap, OUT/recording-N.mcap
+  bool complete = false;  ///< its monitor wrote the end (digest-N.json); a killed one's is cut short
+  std::uint64_t samples = 0;
+  std::uint64_t gaps = 0;
+  std::uint64_t before_first = 0;  ///< what its writers sent before it started (earlier segments or lost)
+};
+
 struct RunSummary {
   std::string scenario;
   std::string scenario_file;
@@ -38,6 +64,8 @@ struct RunSummary {
   std::uint64_t samples = 0;  ///< samples recorded by the monitor
   std::uint64_t gaps = 0;     ///< samples the monitor found missing (header.seq gaps)
   std::string message;        ///< one line for people: what happened
+  std::vector<ServiceDeath> deaths;
+  std::vector<RecordingSegment> segments;  ///< multi-process runs with a monitor
   /// The flight computer reported its abort phase during the run (GuidanceStatus telemetry, or
   /// the core's status in process): what makes a run without a landing `aborted`.
   bool guidance_aborted = false;

@@ -17,6 +17,11 @@ struct StreamStats {
   std::uint64_t samples = 0;
   std::uint64_t gaps = 0;          ///< samples missing according to header.seq
   std::uint64_t out_of_order = 0;  ///< seq not above the last one
+  std::uint32_t first_seq = 0;     ///< header.seq of the first sample recorded
+  /// A recorder that joined mid-run (a restart's new segment): the samples of this writer before
+  /// its first one here (first_seq - 1), recorded by the earlier segments or lost while no
+  /// recorder ran; never counted as gaps.
+  std::uint64_t before_first = 0;
   std::uint32_t last_seq = 0;
   std::int64_t last_sim_time_ns = 0;
   Digest digest;
@@ -24,6 +29,9 @@ struct StreamStats {
 
 class StreamTracker {
  public:
+  /// joined_mid_run: the recorder started after the writers (a restart): what a writer sent
+  /// before its first sample here is before_first, not a gap.
+  explicit StreamTracker(bool joined_mid_run = false) : joined_mid_run_(joined_mid_run) {}
   /// Records one sample of topic from source with header seq and its serialized bytes.
   void add(const std::string& topic, const std::string& source, std::uint32_t seq, std::int64_t sim_time_ns,
            const std::uint8_t* bytes, std::size_t size);
@@ -31,10 +39,13 @@ class StreamTracker {
   const std::map<std::string, StreamStats>& streams() const { return streams_; }
   std::uint64_t total_gaps() const;
   std::uint64_t total_samples() const;
+  /// The sum of before_first over every stream.
+  std::uint64_t total_before_first() const;
   /// One digest over every stream (in key order), for comparing runs in one line.
   std::string combined_digest() const;
 
  private:
+  bool joined_mid_run_;
   std::map<std::string, StreamStats> streams_;
 };
 
