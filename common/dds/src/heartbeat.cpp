@@ -80,7 +80,7 @@ ServiceOptions parse_service_options(const std::string& process, int argc, char*
     app.add_option("--segment", o.segment,
                    "the recording's segment after a restart: OUT/recording-N.mcap, digest-N.json, trajectory-N.csv "
                    "(0: recording.mcap, digest.json, trajectory.csv)")
-        ->check(CLI::Range(0, 999));
+        ->check(CLI::Range(0, 10));  // restart.max_restarts: at most 10
   }
   try {
     app.parse(argc, argv);

@@ -669,9 +669,16 @@ RunResult judge_run(const Campaign& c, const RunPlan& plan, int exit_code, const
     r.end = summary.contains("end") ? summary["end"] : nlohmann::json(nullptr);
     r.limits = summary.contains("limits") ? summary["limits"] : nlohmann::json::array();
   }
-  // safe-mode entries: the monitor's digest (multi-process), or the in-process bench's summary
+  // safe-mode entries: the monitor's digest (multi-process), or the in-process bench's summary;
+  // unknown after a restart of the monitor (each segment's monitor counts only what it saw)
+  const std::size_t segments =
+      summary.is_object() && summary.contains("recording_segments") && summary["recording_segments"].is_array()
+          ? summary["recording_segments"].size()
+          : 0;
   bool safe_mode_known = false;
-  if (digest.is_object() && digest.contains("guidance")) {
+  if (segments > 1) {
+    // neither the digest nor the summary has them
+  } else if (digest.is_object() && digest.contains("guidance")) {
     r.safe_mode_entries = digest["guidance"].value("safe_mode_entries", std::uint64_t{0});
     safe_mode_known = true;
   } else if (summary.is_object() && summary.contains("safe_mode_entries") && summary["safe_mode_entries"].is_number()) {
@@ -725,18 +732,17 @@ RunResult judge_run(const Campaign& c, const RunPlan& plan, int exit_code, const
   if (c.pass.zero_recording_gaps && r.gaps > 0) {
     r.failures.push_back("recording gaps = " + std::to_string(r.gaps) + ": must be 0");
   }
-  if (const std::size_t segments = summary.contains("recording_segments") && summary["recording_segments"].is_array()
-                                       ? summary["recording_segments"].size()
-                                       : 0;
-      c.pass.zero_recording_gaps && segments > 1) {
+  if (c.pass.zero_recording_gaps && segments > 1) {
     r.failures.push_back("recording segments = " + std::to_string(segments) +
                          ": must be 1 (the monitor was restarted: what was written between its segments is lost)");
   }
   if (c.pass.no_safe_mode) {
     if (!safe_mode_known) {
       r.failures.push_back(
-          "safe_mode_entries: neither the monitor's digest.json nor the run summary says (no_safe_mode "
-          "asked)");
+          std::string("safe_mode_entries: ") +
+          (segments > 1 ? "unknown: the monitor was restarted, and each of its segments saw only part of the flight"
+                        : "neither the monitor's digest.json nor the run summary says") +
+          " (no_safe_mode asked)");
     } else if (r.safe_mode_entries > 0) {
       r.failures.push_back("safe_mode_entries = " + std::to_string(r.safe_mode_entries) + ": must be 0");
     }

@@ -209,8 +209,19 @@ class Supervisor {
     return argv;
   }
 
-  /// Starts every service as its own process; false with error when one cannot start.
+  /// Starts every service as its own process; false with error when one cannot start. What an
+  /// earlier run left in OUT that a killed monitor would not overwrite (digests, trajectories,
+  /// later segments) goes first, so that nothing of it is read as this run's.
   bool spawn_all(std::string& error) {
+    std::error_code old_ec;
+    for (const auto& entry : fs::directory_iterator(s_.out_dir, old_ec)) {
+      const std::string f = entry.path().filename().string();
+      const bool stale = f == "digest.json" || f == "trajectory.csv" || f.rfind("digest-", 0) == 0 ||
+                         f.rfind("trajectory-", 0) == 0 || f.rfind("recording-", 0) == 0;
+      if (stale && entry.is_regular_file(old_ec)) {
+        fs::remove(entry.path(), old_ec);
+      }
+    }
     for (const auto& sv : services_) {
       const std::string log = log_path(sv.name);
       std::error_code ec;
@@ -232,6 +243,7 @@ class Supervisor {
     for (auto& h : heartbeats_) {
       last_hb_[h.process] = h;
       heard_at_s_[h.process] = now_s;
+      last_heard_s_[h.process] = now_s;
     }
   }
 
@@ -276,7 +288,8 @@ class Supervisor {
       }
     }
     if (oldest != nullptr) {
-      const ServiceHeartbeat& h = last_hb_.at(oldest->name);
+      const auto hb = last_hb_.find(oldest->name);
+      const ServiceHeartbeat h = hb != last_hb_.end() ? hb->second : ServiceHeartbeat{};
       char text[160];
       std::snprintf(text, sizeof text,
                     "no heartbeat for %.1f s (--heartbeat-timeout-s %.1f); its last at sim t = %.3f s",
@@ -290,13 +303,39 @@ class Supervisor {
     return "";
   }
 
-  /// "lunar-NAME (pid P) died with exit code C; see LOG" for the first service that exited, else "".
+  /// "lunar-NAME (pid P) died with exit code C (signal S); see LOG".
+  std::string death_text(const std::string& n, pid_t pid, int code) const {
+    return "lunar-" + n + " (pid " + std::to_string(pid) + ") died with exit code " + std::to_string(code) +
+           (code > 128 ? " (signal " + std::to_string(code - 128) + ")" : std::string()) + "; see " + log_path(n);
+  }
+
+  /// The death of a service seen now: its record for the summary.
+  ServiceDeath death_of(const std::string& n, pid_t pid, int code) const {
+    const double now_s = clock_.now_s();
+    ServiceDeath d;
+    d.service = n;
+    d.pid = pid;
+    d.exit_code = code;
+    d.sim_time_s = ns_to_s(last_truth_.sim_time_ns);
+    if (auto k = killed_at_s_.find(pid); k != killed_at_s_.end()) {
+      d.detected_after_s = now_s - k->second;
+    }
+    if (auto h = last_heard_s_.find(n); h != last_heard_s_.end()) {
+      d.since_heartbeat_s = now_s - h->second;
+    }
+    return d;
+  }
+
+  /// Before START (no restart then): death_text() of the first service that exited, recorded
+  /// as failed, else "".
   std::string dead_service() {
     for (const auto& sv : services_) {
       const std::string& n = sv.name;
       if (auto c = launcher_.poll(pids_[n])) {
-        return "lunar-" + n + " (pid " + std::to_string(pids_[n]) + ") died with exit code " + std::to_string(*c) +
-               "; see " + log_path(n);
+        ServiceDeath d = death_of(n, pids_[n], *c);
+        d.action = "failed";
+        s_.deaths.push_back(d);
+        return death_text(n, pids_[n], *c);
       }
     }
     return "";
@@ -327,24 +366,12 @@ class Supervisor {
       const std::string& n = sv.name;
       const pid_t pid = pids_[n];
       const std::optional<int> code = launcher_.poll(pid);
-      if (!code) {
-        continue;
+      if (!code || (touchdown_ && *code == 0)) {
+        continue;  // alive, or leaving cleanly after the plant's end
       }
       const double now_s = clock_.now_s();
-      ServiceDeath d;
-      d.service = n;
-      d.pid = pid;
-      d.exit_code = *code;
-      d.sim_time_s = ns_to_s(last_truth_.sim_time_ns);
-      if (auto k = killed_at_s_.find(pid); k != killed_at_s_.end()) {
-        d.detected_after_s = now_s - k->second;
-      }
-      if (auto h = heard_at_s_.find(n); h != heard_at_s_.end()) {
-        d.since_heartbeat_s = now_s - h->second;
-      }
-      std::string what =
-          "lunar-" + n + " (pid " + std::to_string(pid) + ") died with exit code " + std::to_string(*code) +
-          (*code > 128 ? " (signal " + std::to_string(*code - 128) + ")" : std::string()) + "; see " + log_path(n);
+      ServiceDeath d = death_of(n, pid, *code);
+      std::string what = death_text(n, pid, *code);
       const bool may_restart = n == "monitor" && sc_.restart.monitor;
       if (!may_restart || restarts_[n] >= sc_.restart.max_restarts) {
         d.action = "failed";
@@ -361,6 +388,8 @@ class Supervisor {
       // The new process's log follows the old one's in the same file.
       const pid_t fresh = launcher_.spawn(argv_of(sv), log_path(n), error);
       if (fresh < 0) {
+        --restarts_[n];
+        --monitor_segment_;
         d.action = "failed";
         s_.deaths.push_back(d);
         return what + "; its restart failed: " + error;
@@ -371,8 +400,9 @@ class Supervisor {
       s_.deaths.push_back(d);
       pids_[n] = fresh;
       all_.push_back(fresh);
-      heard_at_s_.erase(n);
+      heard_at_s_[n] = now_s;  // silent from here on, it is called stalled like any other
       last_hb_.erase(n);
+      announce_pending_ = opts_.live_port >= 0;  // its live stream: a new token, maybe a new port
       stall_grace_until_s_ = now_s + kParticipantLeaseS + opts_.heartbeat_timeout_s;
       spdlog::warn("{} at sim t = {:.3f} s{}; restarted as pid {} (restart {} of at most {}), recording segment {}",
                    what, d.sim_time_s,
@@ -493,16 +523,24 @@ class Supervisor {
       const double sim_s = ns_to_s(last_truth_.sim_time_ns);
       const double w = clock_.now_s() - run_t0_s;
       progress.show(sim_s, last_truth_.altitude_m, last_truth_.speed_mps, phase.c_str(), w > 0 ? sim_s / w : 0.0);
+      apply_kill_faults();
+      if (const std::string d = handle_deaths(); !d.empty()) {
+        e = {Verdict::kFailed, d};
+        break;
+      }
+      if (announce_pending_) {
+        // the restarted monitor announces itself once its heartbeat is back (OUT/live.json rewritten)
+        if (auto m = last_hb_.find("monitor"); m != last_hb_.end() && (m->second.state == ServiceState::kReady ||
+                                                                       m->second.state == ServiceState::kRunning)) {
+          announce_pending_ = false;
+          announce_live();
+        }
+      }
       if (touchdown_) {
         break;
       }
       if (transport_.shutdown_requested()) {
         e = {Verdict::kAborted, "interrupted by signal"};
-        break;
-      }
-      apply_kill_faults();
-      if (const std::string d = handle_deaths(); !d.empty()) {
-        e = {Verdict::kFailed, d};
         break;
       }
       for (const auto& [n, h] : last_hb_) {
@@ -657,13 +695,15 @@ class Supervisor {
   std::vector<pid_t> all_;
   std::vector<ServiceHeartbeat> heartbeats_;
   std::map<std::string, ServiceHeartbeat> last_hb_;
-  std::map<std::string, double> heard_at_s_;  ///< the bench's clock when each was last heard [s]
-  double last_stall_check_s_ = -1.0;          ///< the bench's clock at the last stalled_service()
-  double stall_grace_until_s_ = -1.0;         ///< no stall is called before this (a restart settling)
-  std::map<std::string, int> restarts_;       ///< restarts so far, by service
-  int monitor_segment_ = 0;                   ///< the monitor's recording segment (its restarts)
-  std::set<std::size_t> kills_done_;          ///< kill_service faults applied (index in sc_.faults)
-  std::map<pid_t, double> killed_at_s_;       ///< the bench's clock at its SIGKILL of each pid
+  std::map<std::string, double> heard_at_s_;    ///< the bench's clock when each was last heard [s]
+  double last_stall_check_s_ = -1.0;            ///< the bench's clock at the last stalled_service()
+  double stall_grace_until_s_ = -1.0;           ///< no stall is called before this (a restart settling)
+  std::map<std::string, int> restarts_;         ///< restarts so far, by service
+  int monitor_segment_ = 0;                     ///< the monitor's recording segment (its restarts)
+  std::set<std::size_t> kills_done_;            ///< kill_service faults applied (index in sc_.faults)
+  std::map<pid_t, double> killed_at_s_;         ///< the bench's clock at its SIGKILL of each pid
+  std::map<std::string, double> last_heard_s_;  ///< the bench's clock at each one's last heartbeat (never reset)
+  bool announce_pending_ = false;               ///< a restarted monitor's live stream is still to be announced
   TruthProgress last_truth_;
   std::optional<Touchdown> touchdown_;
   std::int64_t end_ns_ = 0;  ///< the plant's last instant, from its end report

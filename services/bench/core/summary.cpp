@@ -121,12 +121,14 @@ nlohmann::json to_json(const RunSummary& s) {
   }
   j["recording_segments"] = nlohmann::json::array();
   for (const auto& g : s.segments) {
+    // a segment cut short by its monitor's death has no digest: its counts are unknown, not 0
+    const auto known = [&g](std::uint64_t v) { return g.complete ? nlohmann::json(v) : nlohmann::json(nullptr); };
     j["recording_segments"].push_back({{"segment", g.segment},
                                        {"file", g.file},
                                        {"complete", g.complete},
-                                       {"samples", g.samples},
-                                       {"gaps", g.gaps},
-                                       {"before_first", g.before_first}});
+                                       {"samples", known(g.samples)},
+                                       {"gaps", known(g.gaps)},
+                                       {"before_first", known(g.before_first)}});
   }
   j["out_dir"] = s.out_dir;
   return j;

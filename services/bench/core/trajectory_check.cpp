@@ -124,7 +124,15 @@ void judge_trajectory(RunSummary& s, const Scenario& sc) {
   if (!sc.limits.trajectory_error_pct) {
     return;
   }
-  const TrajectoryComparison c = compare_trajectory(sc, (std::filesystem::path(s.out_dir) / "trajectory.csv").string());
+  TrajectoryComparison c;
+  if (s.segments.size() > 1) {
+    // each segment's monitor saw only its part of the flight
+    c.message =
+        "the monitor was restarted mid-run: no whole trajectory (trajectory-N.csv hold what followed each "
+        "restart)";
+  } else {
+    c = compare_trajectory(sc, (std::filesystem::path(s.out_dir) / "trajectory.csv").string());
+  }
   LimitResult l;
   l.name = "trajectory_error_pct";
   l.limit = *sc.limits.trajectory_error_pct;

@@ -165,8 +165,8 @@ struct FakeBench {
       }
     });
   }
-  /// On STOP, every service still running exits with 0 after 0.3 s, the plant's final heartbeat
-  /// first (steps, sim time of the end).
+  /// On STOP, every service still running (a restarted one too) exits with 0 after 0.3 s, the
+  /// plant's final heartbeat first (steps, sim time of the end).
   void services_exit_on_stop(std::uint64_t steps = 4000, std::int64_t sim_time_ns = 20'000'000'000LL) {
     transport.on_control = [this, steps, sim_time_ns](const ControlMessage& m) {
       if (m.command != ControlCommand::kStop) {
@@ -174,7 +174,7 @@ struct FakeBench {
       }
       transport.at(clock.now_s() + 0.3, [this, steps, sim_time_ns] {
         transport.heartbeat("plant", ServiceState::kStopping, "", steps, sim_time_ns);
-        for (pid_t p = kMonitor; p <= kGuidance; ++p) {
+        for (pid_t p = kMonitor; p < kMonitor + static_cast<pid_t>(launcher.spawned.size()); ++p) {
           if (!launcher.poll(p)) {
             launcher.exit(p, 0);
           }
@@ -435,11 +435,15 @@ TEST(BenchRunTest, AKilledMonitorIsRestartedIntoANewRecordingSegmentAndTheRunGoe
   });
   b.lands_at(6.0);
   b.services_exit_on_stop();
+  // an earlier run's digest in OUT: never this run's first segment (its monitor writes none)
+  fs::create_directories(b.opts.out_dir);
+  std::ofstream(fs::path(b.opts.out_dir) / "digest.json") << R"({"digest": "old", "samples": 9, "gaps": 5})";
 
   const int rc = b.run();
 
   EXPECT_EQ(rc, kExitOk) << b.s.message;
   EXPECT_EQ(b.s.verdict, Verdict::kLanded);
+  EXPECT_EQ(b.s.gaps, 0u);
   EXPECT_EQ(b.launcher.killed.front(), kMonitor);
   ASSERT_EQ(b.launcher.spawned.size(), 5u);
   const std::vector<std::string>& again = b.launcher.spawned[4];
@@ -467,8 +471,13 @@ TEST(BenchRunTest, AKilledMonitorIsRestartedIntoANewRecordingSegmentAndTheRunGoe
   const nlohmann::json j = b.summary_json();
   EXPECT_EQ(j["service_deaths"][0]["signal"], 9);
   EXPECT_EQ(j["recording_segments"][1]["file"], (fs::path(b.opts.out_dir) / "recording-1.mcap").string());
-  // the new monitor was stopped with the others at the end (the fake's old pid stays dead)
-  EXPECT_NE(std::find(b.launcher.terminated.begin(), b.launcher.terminated.end(), 1004), b.launcher.terminated.end());
+  // the new monitor left on STOP with the others: nobody needed SIGTERM
+  EXPECT_TRUE(b.launcher.terminated.empty());
+  EXPECT_EQ(b.s.processes[0].pid, 1004);
+  EXPECT_EQ(b.s.processes[0].exit_code, 0);
+  // the killed segment's counts are unknown, not 0
+  EXPECT_TRUE(j["recording_segments"][0]["samples"].is_null());
+  EXPECT_EQ(j["recording_segments"][1]["samples"], 120);
 }
 
 // GIVEN `restart: monitor: fail`, or restarts used up WHEN the monitor dies THEN the run ends

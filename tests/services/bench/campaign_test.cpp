@@ -289,6 +289,20 @@ TEST(CampaignTest, ARunIsJudgedOnEveryCriterionAndABrokenRunIsAnErrorWithItsReas
   r = judge_run(c, p, 1, summary("crashed", 4.0, false, 200), digest, "", 3.0);
   EXPECT_EQ(r.failures.at(0), "verdict crashed: expected landed");
 
+  // the monitor restarted mid-run: two segments; the newest segment's digest says no safe mode,
+  // but it saw only part of the flight
+  nlohmann::json restarted = summary("landed", 1.0, true, 200);
+  restarted["recording_segments"] = {{{"segment", 0}, {"complete", false}}, {{"segment", 1}, {"complete", true}}};
+  r = judge_run(c, p, 0, restarted, digest, "", 3.0);
+  EXPECT_EQ(r.status, "fail");
+  ASSERT_EQ(r.failures.size(), 2u);
+  EXPECT_EQ(r.failures[0],
+            "recording segments = 2: must be 1 (the monitor was restarted: what was written between its segments is "
+            "lost)");
+  EXPECT_EQ(r.failures[1],
+            "safe_mode_entries: unknown: the monitor was restarted, and each of its segments saw only part of the "
+            "flight (no_safe_mode asked)");
+
   nlohmann::json failed = summary("failed", 0, true, 0);
   failed["message"] = "lunar-imu exited with code 134";
   r = judge_run(c, p, 3, failed, digest, "", 3.0);

@@ -19,11 +19,11 @@ class DdsError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-/// How to create a participant.
 /// The first participant id of restarted services (+1 for each restart). Ids up to 119 keep the
 /// UDP ports inside their domain's 250 (7400 + 250 * domain + 10 + 2 * id).
 inline constexpr int kRestartParticipantIdBase = 100;
 
+/// How to create a participant.
 struct ParticipantOptions {
   int domain_id = 0;
   std::string profiles_file;                  ///< XML profiles (deploy/profiles/lunar.xml)

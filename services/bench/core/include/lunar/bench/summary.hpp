@@ -22,8 +22,8 @@ struct ProcessRecord {
 
 /// A service that died mid-run, and what the bench did about it (the scenario's `restart:`).
 struct ServiceDeath {
-  std::string service;
-  int pid = 0;
+  std::string service;      ///< its name without "lunar-" (monitor, plant, imu, guidance, ...)
+  int pid = 0;              ///< the process that died
   int exit_code = 0;        ///< 128 + the signal when a signal killed it
   double sim_time_s = 0.0;  ///< the truth's time when the bench saw the death [s]
   /// From the bench's own SIGKILL (a kill_service fault) to the exit seen [s]; nullopt when the
@@ -38,11 +38,11 @@ struct ServiceDeath {
 
 /// One segment of the recording: the first, and one more per restart of the monitor.
 struct RecordingSegment {
-  int segment = 0;
-  std::string file;       ///< OUT/recording.mcap, OUT/recording-N.mcap
-  bool complete = false;  ///< its monitor wrote the end (digest-N.json); a killed one's is cut short
-  std::uint64_t samples = 0;
-  std::uint64_t gaps = 0;
+  int segment = 0;                 ///< 0 the first, N after the N-th restart of the monitor
+  std::string file;                ///< OUT/recording.mcap, OUT/recording-N.mcap
+  bool complete = false;           ///< its monitor wrote the end (digest-N.json); a killed one's is cut short
+  std::uint64_t samples = 0;       ///< complete: the samples its digest covers
+  std::uint64_t gaps = 0;          ///< complete: samples missing by sequence number inside it
   std::uint64_t before_first = 0;  ///< what its writers sent before it started (earlier segments or lost)
 };
 
@@ -60,11 +60,11 @@ struct RunSummary {
   Verdict verdict = Verdict::kFailed;
   std::vector<LimitResult> limits;
   std::optional<Touchdown> touchdown;
-  std::string digest;         ///< combined digest of every recorded stream ("" without monitor)
-  std::uint64_t samples = 0;  ///< samples recorded by the monitor
-  std::uint64_t gaps = 0;     ///< samples the monitor found missing (header.seq gaps)
-  std::string message;        ///< one line for people: what happened
-  std::vector<ServiceDeath> deaths;
+  std::string digest;                      ///< combined digest of every recorded stream ("" without monitor)
+  std::uint64_t samples = 0;               ///< samples recorded by the monitor
+  std::uint64_t gaps = 0;                  ///< samples the monitor found missing (header.seq gaps)
+  std::string message;                     ///< one line for people: what happened
+  std::vector<ServiceDeath> deaths;        ///< every service that died before STOP, in order
   std::vector<RecordingSegment> segments;  ///< multi-process runs with a monitor
   /// The flight computer reported its abort phase during the run (GuidanceStatus telemetry, or
   /// the core's status in process): what makes a run without a landing `aborted`.

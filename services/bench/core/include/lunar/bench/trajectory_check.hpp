@@ -25,7 +25,8 @@ struct TrajectoryComparison {
 TrajectoryComparison compare_trajectory(const Scenario& sc, const std::string& csv_file);
 
 /// Adds the trajectory_error_pct limit (when the scenario sets it) to the summary from
-/// OUT/trajectory.csv; a missing or unreadable file fails the limit (value NaN) and says why.
+/// OUT/trajectory.csv; a missing or unreadable file fails the limit (value NaN) and says why, and
+/// so does a run whose monitor was restarted (more than one recording segment).
 void judge_trajectory(RunSummary& s, const Scenario& sc);
 
 }  // namespace lunar::bench
