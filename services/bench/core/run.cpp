@@ -19,6 +19,7 @@
 #include "lunar/bench/trajectory_check.hpp"
 #include "lunar/common/applied.hpp"
 #include "lunar/common/errors.hpp"
+#include "lunar/common/segment_files.hpp"
 #include "lunar/common/time.hpp"
 
 namespace lunar::bench {
@@ -638,11 +639,10 @@ class Supervisor {
     // The monitor's digest of every sample of every writer, segment by segment (one more per
     // restart; a killed monitor's segment has none: its recording is cut short).
     for (int g = 0; g <= monitor_segment_; ++g) {
-      const std::string suffix = g > 0 ? "-" + std::to_string(g) : "";
       RecordingSegment seg;
       seg.segment = g;
-      seg.file = (fs::path(s_.out_dir) / ("recording" + suffix + ".mcap")).string();
-      std::ifstream dj(fs::path(s_.out_dir) / ("digest" + suffix + ".json"));
+      seg.file = (fs::path(s_.out_dir) / segment_file("recording", "mcap", g)).string();
+      std::ifstream dj(fs::path(s_.out_dir) / segment_file("digest", "json", g));
       if (dj) {
         try {
           const auto j = nlohmann::json::parse(dj);
@@ -654,7 +654,7 @@ class Supervisor {
           s_.samples += seg.samples;
           s_.gaps += seg.gaps;
         } catch (const std::exception&) {
-          s_.message += " (digest" + suffix + ".json unreadable)";
+          s_.message += " (" + segment_file("digest", "json", g) + " unreadable)";
         }
       }
       s_.segments.push_back(seg);

@@ -30,6 +30,7 @@
 #include "lunar/bench/slurm.hpp"
 #include "lunar/common/errors.hpp"
 #include "lunar/common/scenario.hpp"
+#include "lunar/common/segment_files.hpp"
 
 namespace lunar::bench {
 namespace {
@@ -790,7 +791,7 @@ int run_campaign(const CampaignOptions& opts) {
       for (const auto& g : summary["recording_segments"]) {
         const int k = g.value("segment", 0);
         if (g.value("complete", false)) {
-          digest_file = k > 0 ? "digest-" + std::to_string(k) + ".json" : "digest.json";
+          digest_file = segment_file("digest", "json", k);
         }
       }
     }

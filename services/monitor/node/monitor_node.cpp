@@ -25,6 +25,7 @@
 #include "lunar/common/mcap_writer.hpp"
 #include "lunar/common/moon.hpp"
 #include "lunar/common/scenario.hpp"
+#include "lunar/common/segment_files.hpp"
 #include "lunar/common/trajectory_recorder.hpp"
 #include "lunar/dds/endpoints.hpp"
 #include "lunar/dds/shutdown.hpp"
@@ -258,10 +259,9 @@ int run_monitor_node(const dds::ServiceOptions& opts) {
   std::filesystem::create_directories(out_dir);
 
   // A restart's segment N: recording-N.mcap, digest-N.json, trajectory-N.csv beside the first's.
-  const std::string suffix = opts.segment > 0 ? "-" + std::to_string(opts.segment) : "";
-  const std::filesystem::path recording_file = out_dir / ("recording" + suffix + ".mcap");
-  const std::filesystem::path digest_file = out_dir / ("digest" + suffix + ".json");
-  const std::filesystem::path trajectory_file = out_dir / ("trajectory" + suffix + ".csv");
+  const std::filesystem::path recording_file = out_dir / segment_file("recording", "mcap", opts.segment);
+  const std::filesystem::path digest_file = out_dir / segment_file("digest", "json", opts.segment);
+  const std::filesystem::path trajectory_file = out_dir / segment_file("trajectory", "csv", opts.segment);
   if (opts.segment > 0) {
     spdlog::warn("restarted mid-run: recording segment {} into {}", opts.segment, recording_file.string());
   }
