@@ -41,6 +41,18 @@
         <segment_size>16777216</segment_size>
         <port_queue_capacity>16384</port_queue_capacity>
       </transport_descriptor>
+      <!-- The recorder's and the supervisor's: UDP on 127.0.0.1 only, with a 4 MiB receive
+           buffer (the monitor takes some 20000 samples a second in lockstep; net.core.rmem_max
+           bounds it, 4 MiB on Debian 12 here). See lunar_monitor_participant. -->
+      <transport_descriptor>
+        <transport_id>lunar_udp_loopback_recorder</transport_id>
+        <type>UDPv4</type>
+        <maxInitialPeersRange>32</maxInitialPeersRange>
+        <receiveBufferSize>4194304</receiveBufferSize>
+        <interfaceWhiteList>
+          <address>127.0.0.1</address>
+        </interfaceWhiteList>
+      </transport_descriptor>
     </transport_descriptors>
 
     <participant profile_name="lunar_participant" is_default_profile="true">
@@ -49,6 +61,68 @@
         <userTransports>
           <transport_id>lunar_shm</transport_id>
           <transport_id>lunar_udp_loopback</transport_id>
+        </userTransports>
+        <builtin>
+          <discovery_config>
+            <leaseDuration><sec>10</sec></leaseDuration>
+            <leaseAnnouncement><sec>1</sec></leaseAnnouncement>
+            <initialAnnouncements>
+              <count>10</count>
+              <period><nanosec>100000000</nanosec></period>
+            </initialAnnouncements>
+          </discovery_config>
+          <metatrafficUnicastLocatorList>
+            <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
+          </metatrafficUnicastLocatorList>
+          <initialPeersList>
+            <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
+          </initialPeersList>
+        </builtin>
+      </rtps>
+    </participant>
+
+    <!-- The monitor (the recorder) and the bench (the supervisor) have no shared-memory port.
+         Fast DDS 2.9's shared-memory port is guarded by an interprocess mutex that is not robust:
+         a writer killed (SIGKILL) or stopped (SIGSTOP) while it pushes into a reader's port
+         holds that mutex, and whoever locks it next waits 10 s and gets an exception ("Interprocess
+         mutex timeout when locking. Possible deadlock: owner died without unlocking?"). Seen
+         here: the monitor's listening thread died of it when the plant was killed (its recording
+         cut short), and the bench's look was held while a stopped flight computer held a port, so
+         the plant's lockstep timeout came before the bench named the stalled one. Over UDP no
+         other process can hold anything of theirs; the lockstep's critical path (plant, sensor
+         emulator, flight computer) stays on shared memory. What it costs: tests/bench/README.md
+         ("The recorder over UDP"). -->
+    <participant profile_name="lunar_monitor_participant">
+      <rtps>
+        <useBuiltinTransports>false</useBuiltinTransports>
+        <userTransports>
+          <transport_id>lunar_udp_loopback_recorder</transport_id>
+        </userTransports>
+        <builtin>
+          <discovery_config>
+            <leaseDuration><sec>10</sec></leaseDuration>
+            <leaseAnnouncement><sec>1</sec></leaseAnnouncement>
+            <initialAnnouncements>
+              <count>10</count>
+              <period><nanosec>100000000</nanosec></period>
+            </initialAnnouncements>
+          </discovery_config>
+          <metatrafficUnicastLocatorList>
+            <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
+          </metatrafficUnicastLocatorList>
+          <initialPeersList>
+            <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
+          </initialPeersList>
+        </builtin>
+      </rtps>
+    </participant>
+
+    <!-- The bench's own: see lunar_monitor_participant. -->
+    <participant profile_name="lunar_bench_participant">
+      <rtps>
+        <useBuiltinTransports>false</useBuiltinTransports>
+        <userTransports>
+          <transport_id>lunar_udp_loopback_recorder</transport_id>
         </userTransports>
         <builtin>
           <discovery_config>

@@ -259,23 +259,42 @@ class Supervisor {
     // silence since is the bench's, not theirs; they are given the limit afresh. So too while a
     // restart settles: the writers block on the dead reader's full history until its
     // participant's lease runs out (kParticipantLeaseS).
-    if ((last_stall_check_s_ >= 0.0 && now_s - last_stall_check_s_ > limit_s / 2) || now_s < stall_grace_until_s_) {
+    const bool held = last_stall_check_s_ >= 0.0 && now_s - last_stall_check_s_ > limit_s / 2;
+    if (held) {
+      spdlog::warn("the bench was held {:.1f} s between two looks: every service's silence counts afresh",
+                   now_s - last_stall_check_s_);
+    }
+    if (held || now_s < stall_grace_until_s_) {
       for (auto& kv : heard_at_s_) {
         kv.second = now_s;
       }
     }
     last_stall_check_s_ = now_s;
-    const bool any_fresh = std::any_of(heard_at_s_.begin(), heard_at_s_.end(),
-                                       [&](const auto& kv) { return now_s - kv.second < limit_s / 2; });
-    if (!any_fresh) {
-      return "";
-    }
     // A silent one the kernel says is stopped, else the one silent longest: a stalled sensor
     // emulator soon blocks the plant's writes, and the plant's heartbeats stop with its.
     const Service* oldest = nullptr;
     double oldest_s = now_s - limit_s;
     bool oldest_stopped = false;
+    // A process the kernel says is stopped is stalled once silent that long, however the bench
+    // fared meanwhile (its silence is counted from its last heartbeat ever heard).
     for (const auto& sv : services_) {
+      const auto at = last_heard_s_.find(sv.name);
+      if (sv.dds && at != last_heard_s_.end() && at->second < now_s - limit_s && at->second < oldest_s &&
+          launcher_.stopped(pids_[sv.name])) {
+        oldest = &sv;
+        oldest_s = at->second;
+        oldest_stopped = true;
+      }
+    }
+    const bool any_fresh = std::any_of(heard_at_s_.begin(), heard_at_s_.end(),
+                                       [&](const auto& kv) { return now_s - kv.second < limit_s / 2; });
+    if (!any_fresh && oldest == nullptr) {
+      return "";
+    }
+    for (const auto& sv : services_) {
+      if (oldest_stopped) {
+        break;
+      }
       const auto at = heard_at_s_.find(sv.name);
       if (!sv.dds || at == heard_at_s_.end() || at->second >= now_s - limit_s) {
         continue;
@@ -544,13 +563,13 @@ class Supervisor {
         e = {Verdict::kAborted, "interrupted by signal"};
         break;
       }
+      // A stall first: a service that gave up waiting for a stalled one (the plant's lockstep
+      // timeout) is not the cause.
+      e.message = stalled_service();
       for (const auto& [n, h] : last_hb_) {
         if (h.state == ServiceState::kFailed && e.message.empty()) {
           e.message = "lunar-" + n + " failed: " + (h.info.empty() ? std::string("(it gave no reason)") : h.info);
         }
-      }
-      if (const std::string st = stalled_service(); !st.empty() && e.message.empty()) {
-        e.message = st;
       }
       if (!e.message.empty()) {
         e.verdict = Verdict::kFailed;

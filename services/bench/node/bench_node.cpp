@@ -183,7 +183,7 @@ class DdsTransport final : public BenchTransport {
   /// Every DDS entity of the bench, declared in creation order (deleted in reverse).
   struct Bus {
     Bus(int domain_id, const std::string& profiles, dds::Waker& waker)
-        : participant({domain_id, profiles, "lunar_participant", "bench"}),
+        : participant({domain_id, profiles, "lunar_bench_participant", "bench"}),
           control_w(participant, "lunar_control_writer", &waker),
           handover_w(participant, "lunar_control_writer", &waker),
           heartbeat_r(participant, "lunar_heartbeat_reader", &waker),

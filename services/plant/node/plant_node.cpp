@@ -322,7 +322,9 @@ int run_plant_node(const dds::ServiceOptions& opts) {
     }
   }
 
-  heartbeat.set_state(exit_code == kExitOk ? msg::PROC_STOPPING : msg::PROC_FAILED);
+  if (exit_code == kExitOk) {
+    heartbeat.set_state(msg::PROC_STOPPING);  // a failure keeps its state and reason to the end
+  }
   // Wait for STOP, then make sure every reader has every sample before the entities go.
   while (!lockstep.ended()) {
     heartbeat.tick(steps, overruns, errors, core.truth().t_ns);

@@ -586,6 +586,73 @@ TEST(BenchRunTest, AServiceWhoseHeartbeatsStopIsNamedAsStalled) {
   EXPECT_NEAR(b.transport.sent.back().first, 6.85, 0.15);
 }
 
+// GIVEN the flight computer stopped (SIGSTOP) at 2 s while it held a shared-memory port, so that
+// the bench's own look is held 10 s behind it (a DDS call waiting on that port's mutex), and the
+// plant giving up on its command at 17 s (its lockstep timeout) WHEN the bench looks again THEN it
+// names the stopped one as stalled at once, not the plant that waited for it, and continues it.
+TEST(BenchRunTest, AStoppedServiceIsNamedStalledEvenAfterTheBenchWasHeldBehindIt) {
+  FakeBench b("stopped");
+  b.opts.heartbeat_timeout_s = 5.0;
+  b.all_report(0.5, ServiceState::kReady);
+  for (int k = 0; k < 100; ++k) {
+    const double t = 0.6 + 0.25 * k;
+    b.transport.at(t, [&b, t] {
+      for (const auto& n : kServices) {
+        if (n != "guidance" || t < 2.0) {
+          b.transport.heartbeat(n, ServiceState::kRunning, "", 0, static_cast<std::int64_t>(t * 1e9));
+        }
+      }
+    });
+  }
+  b.transport.at(2.0, [&b] { b.launcher.stop(kGuidance); });
+  b.transport.at(3.0, [&b] { b.clock.advance(10.0); });
+  b.transport.at(17.0, [&b] {
+    b.transport.heartbeat("plant", ServiceState::kFailed,
+                          "lockstep stalled: no ThrustCommand from the flight computer");
+  });
+  b.services_exit_on_stop();
+
+  const int rc = b.run();
+
+  EXPECT_EQ(rc, kExitServiceFailed);
+  EXPECT_EQ(b.s.message.rfind("lunar-guidance (pid 1003) stalled: no heartbeat for 1", 0), 0u) << b.s.message;
+  EXPECT_NE(b.s.message.find("its last at sim t = 1.850 s; the process is stopped (SIGSTOP)"), std::string::npos)
+      << b.s.message;
+  EXPECT_NEAR(b.transport.sent.back().first, 13.0, 0.15);  // the first look after the hold
+  EXPECT_EQ(b.launcher.resumed, (std::vector<pid_t>{kGuidance}));
+}
+
+// GIVEN the flight computer silent (hung, not stopped) from 2 s and the plant reporting its
+// lockstep timeout on the same look that finds the silence over the limit THEN the stalled one is
+// named: the plant only gave up waiting for it.
+TEST(BenchRunTest, AStallSeenWithTheFailureItCausedIsNamedFirst) {
+  FakeBench b("stall_first");
+  b.opts.heartbeat_timeout_s = 5.0;
+  b.all_report(0.5, ServiceState::kReady);
+  for (int k = 0; k < 100; ++k) {
+    const double t = 0.6 + 0.25 * k;
+    b.transport.at(t, [&b, t] {
+      for (const auto& n : kServices) {
+        if (n != "guidance" || t < 2.0) {
+          b.transport.heartbeat(n, ServiceState::kRunning, "", 0, static_cast<std::int64_t>(t * 1e9));
+        }
+      }
+    });
+  }
+  b.transport.at(6.9, [&b] {
+    b.transport.heartbeat("plant", ServiceState::kFailed,
+                          "lockstep stalled: no ThrustCommand from the flight computer");
+  });
+  b.services_exit_on_stop();
+
+  const int rc = b.run();
+
+  EXPECT_EQ(rc, kExitServiceFailed);
+  EXPECT_EQ(b.s.message.rfind("lunar-guidance (pid 1003) stalled: no heartbeat for 5.", 0), 0u) << b.s.message;
+  EXPECT_EQ(b.s.message.find("SIGSTOP"), std::string::npos) << b.s.message;
+  EXPECT_TRUE(b.launcher.resumed.empty());
+}
+
 TEST(BenchRunTest, RunTimeoutFailsTheRun) {
   // GIVEN services that run but never report an end
   FakeBench b("timeout");

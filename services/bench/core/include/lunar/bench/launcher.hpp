@@ -6,6 +6,7 @@
 
 #include <map>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -65,17 +66,27 @@ class FakeLauncher : public ProcessLauncher {
   void terminate(pid_t pid) override;
   void kill(pid_t pid) override;
 
+  bool stopped(pid_t pid) override { return stopped_.count(pid) > 0; }
+  void resume(pid_t pid) override {
+    stopped_.erase(pid);
+    resumed.push_back(pid);
+  }
+
   /// Makes pid exit with code.
   void exit(pid_t pid, int code) { exit_codes_[pid] = code; }
+  /// Makes pid stopped (SIGSTOP) as the kernel would report it, until resume().
+  void stop(pid_t pid) { stopped_.insert(pid); }
   /// When true, terminate() makes a process exit with 0 (a well-behaved service).
   bool exit_on_terminate = true;
   std::vector<std::vector<std::string>> spawned;
   std::vector<pid_t> terminated;
   std::vector<pid_t> killed;
+  std::vector<pid_t> resumed;
 
  private:
   pid_t next_ = 1000;
   std::map<pid_t, int> exit_codes_;
+  std::set<pid_t> stopped_;
 };
 
 /// Stops every pid still running: SIGTERM, up to grace_s [s] of waiting, then SIGKILL and up to
