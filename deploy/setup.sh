@@ -16,6 +16,7 @@ PACKAGES=(
   python3-canmatrix             # its second parser, which reads the CAN FD DBC too
   python3-junitparser python3-yaml # the campaign test's independent JUnit reader, and its scenarios
   slurm-wlm munge               # lunar-bench campaign --engine slurm, and its one-node test cluster
+  openssl                       # deploy/security/make-security.sh (lunar-bench run --secure)
   clang-14 libclang-rt-14-dev   # the libFuzzer builds (CAN decoder, MCAP reader)
   clang-format-14 clang-tidy-14 # deploy/format.sh --check and deploy/lint.sh, run by deploy/test.sh
 )

@@ -236,6 +236,17 @@ lunar_add_flight_test(NAME stall SCRIPT stall_test.sh TIMEOUT 400)
 # monitor with the restart policy fail, the plant, the sensor emulator, the flight computer: the
 # run failed naming it, exit 3.
 lunar_add_flight_test(NAME restart SCRIPT restart_test.sh TIMEOUT 600)
+# DDS Security (lunar-bench run --secure): an intruder without a certificate, or with another
+# CA's, discovers no bench topic and cannot abort the descent (it can without --secure); the same
+# digest as the plain run; a service without the permission to publish a topic cannot.
+add_test(NAME integration.secure
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/secure_test.sh ${flight_bin} $<TARGET_FILE_DIR:lunar-dds-probe>
+          ${CMAKE_CURRENT_BINARY_DIR}/integration-secure ${LUNAR_SOURCE_DIR})
+set_tests_properties(integration.secure PROPERTIES LABELS integration RESOURCE_LOCK dds_shm TIMEOUT 300
+                     ENVIRONMENT "${LUNAR_TEST_ENV}")
+if(LUNAR_FLIGHT_BIN_DIR)
+  set_tests_properties(integration.secure PROPERTIES FIXTURES_REQUIRED flight_bin)
+endif()
 # lunar-bench campaign --engine slurm on a one-node Slurm cluster it starts (munge, slurmctld,
 # slurmd; stopped by pid): the local engine's results, --resume, a crash and a cancelled task, SIGINT.
 lunar_add_flight_test(NAME slurm SCRIPT slurm_test.sh TIMEOUT 900 PROCESSORS 2)

@@ -21,6 +21,9 @@ int main(int argc, char** argv) {
   app.add_option("--domain", o.service.domain_id, "DDS domain id (default $LUNAR_DOMAIN or 0)")
       ->check(CLI::Range(0, 232));
   app.add_option("--profiles", o.service.profiles_file, "Fast DDS XML profiles (default $LUNAR_DDS_PROFILES)");
+  app.add_option("--secure", o.service.security_dir,
+                 "DDS Security: certificates, governance and permissions in DIR (deploy/security/make-security.sh)")
+      ->check(CLI::ExistingDirectory);
   app.add_option("--out", o.service.out_dir, "output directory of the run (the candump log goes there)");
   app.add_flag("--realtime", o.service.realtime, "real time: no waiting for the board's cycle outputs");
   app.add_option("--run-id", o.service.run_id, "identifier of the run (BenchControl.run_id)");

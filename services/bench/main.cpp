@@ -40,6 +40,14 @@ int main(int argc, char** argv) {
       ->excludes(realtime);
   run->add_option("--domain", opts.domain_id, "DDS domain id (default $LUNAR_DOMAIN or 0)")->check(CLI::Range(0, 232));
   run->add_option("--json", opts.json_file, "write the JSON run summary to this file");
+  auto* secure = run->add_flag("--secure", opts.secure,
+                               "DDS Security for every participant: authentication (PKI-DH), access control "
+                               "(signed governance and permissions), encryption (AES-GCM-GMAC)");
+  run->add_option("--security-dir", opts.security_dir,
+                  "with --secure: the CAs, certificates and signed documents of deploy/security/make-security.sh "
+                  "(default: OUT/security, made when it is not complete)")
+      ->check(CLI::ExistingDirectory)
+      ->needs(secure);
   run->add_option("--out", opts.out_dir, "directory for everything the run produces (default out/<scenario name>)");
   run->add_option("--profiles", opts.profiles_file,
                   "Fast DDS XML profiles (default $LUNAR_DDS_PROFILES or deploy/profiles/lunar.xml)");

@@ -154,5 +154,81 @@ TEST(DdsTest, MissingProfilesFileIsAClearError) {
   }
 }
 
+// The bench's CAs, certificates and signed documents, made once per test process by the real
+// script (openssl).
+const std::string& security_dir() {
+  static const std::string dir = [] {
+    const std::string d = ::testing::TempDir() + "/lunar_dds_test_security_" + std::to_string(::getpid());
+    const std::string cmd = std::string(LUNAR_SOURCE_DIR) + "/deploy/security/make-security.sh " + d + " > /dev/null";
+    EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
+    return d;
+  }();
+  return dir;
+}
+
+// GIVEN two participants with the bench's certificates (the plant, which may publish TruthState,
+// and the sensor emulator, which may read it) and a third without security on the same domain
+// WHEN the plant writes THEN the emulator reads every sample and the plain participant's reader
+// never matches.
+TEST(DdsTest, SecureParticipantsTalkAndAPlainOneIsLeftOut) {
+  Waker waker;
+  ParticipantOptions po = options("plant");
+  po.security_dir = security_dir();
+  ParticipantOptions io = options("imu");
+  io.security_dir = security_dir();
+  Participant plant(po);
+  Participant imu(io);
+  Participant stranger(options("stranger"));
+  Writer<msg::TruthState> w(plant, "lunar_lockstep_writer", &waker);
+  Reader<msg::TruthState> r(imu, "lunar_lockstep_reader", &waker);
+  Reader<msg::TruthState> spy(stranger, "lunar_lockstep_reader", &waker);
+  ASSERT_TRUE(waker.wait_for([&] { return w.matched() == 1 && r.matched() == 1; }, 20s));
+  for (std::uint32_t i = 1; i <= 50; ++i) {
+    msg::TruthState t;
+    t.header().seq(i);
+    ASSERT_TRUE(w.write(t));
+  }
+  ASSERT_TRUE(waker.wait_for([&] { return r.received() == 50; }, 10s));
+  EXPECT_TRUE(w.wait_for_acks(5.0));
+  EXPECT_EQ(w.matched(), 1);  // never the stranger's
+  EXPECT_EQ(spy.matched(), 0);
+  EXPECT_EQ(spy.received(), 0u);
+}
+
+// GIVEN the sensor emulator's certificate, whose permissions do not allow publishing TruthState
+// WHEN it creates that writer THEN access control refuses it.
+TEST(DdsTest, APermissionThatIsNotGrantedRefusesTheWriter) {
+  ParticipantOptions io = options("imu");
+  io.security_dir = security_dir();
+  Participant imu(io);
+  EXPECT_THROW(Writer<msg::TruthState>(imu, "lunar_lockstep_writer"), DdsError);
+  Writer<msg::ImuSample> allowed(imu, "lunar_lockstep_writer");  // the emulator's own topic
+}
+
+// A security folder without the identity's key is refused before any participant exists,
+// naming the file.
+TEST(DdsTest, AMissingSecurityFileIsAClearError) {
+  const std::string d = ::testing::TempDir() + "/lunar_dds_test_nokey_" + std::to_string(::getpid());
+  ASSERT_EQ(
+      std::system(("rm -rf " + d + " && cp -r " + security_dir() + " " + d + " && rm " + d + "/plant.key").c_str()), 0);
+  ParticipantOptions o = options("plant");
+  o.security_dir = d;
+  try {
+    Participant p(o);
+    ADD_FAILURE() << "no error";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(std::string(e.what()), "--secure " + d + ": " + d +
+                                         "/plant.key: cannot read the file "
+                                         "(deploy/security/make-security.sh " +
+                                         d + " makes it)");
+  }
+  const auto props = security_properties(security_dir(), "plant");
+  ASSERT_EQ(props.size(), 9u);
+  EXPECT_EQ(props[0], (std::pair<std::string, std::string>{"dds.sec.auth.plugin", "builtin.PKI-DH"}));
+  EXPECT_EQ(props[2].second, "file://" + security_dir() + "/plant.pem");
+  EXPECT_EQ(props[7].second, "file://" + security_dir() + "/permissions-plant.p7s");
+  EXPECT_EQ(props[8], (std::pair<std::string, std::string>{"dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC"}));
+}
+
 }  // namespace
 }  // namespace lunar::dds

@@ -10,11 +10,17 @@
 // pid16 is the low 16 bits of the announcing process's PID, which Fast DDS 2.x puts in bytes 4-5 of
 // the GUID prefix of its own participants (null for other vendors): it ties an endpoint to a
 // process even when the participant announces no name of its own.
+//
+// As an intruder: --inject-abort RUN_ID also writes a BenchControl CMD_ABORT for that run every
+// 100 ms from a second participant (the bench's control writer profile), and --inject-report FILE
+// gets {"writes": N, "max_matched_readers": M}. With --secure DIR --identity NAME both
+// participants use DDS Security with NAME's certificate from DIR (deploy/security/make-security.sh).
 #include <fastdds/rtps/participant/ParticipantDiscoveryInfo.h>
 #include <fastdds/rtps/reader/ReaderDiscoveryInfo.h>
 #include <fastdds/rtps/writer/WriterDiscoveryInfo.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
@@ -31,6 +37,7 @@
 #include <string>
 
 #include "lunar/common/errors.hpp"
+#include "lunar/dds/endpoints.hpp"
 #include "lunar/dds/participant.hpp"
 #include "lunar/dds/shutdown.hpp"
 #include "lunar/dds/waker.hpp"
@@ -48,6 +55,10 @@ struct ProbeOptions {
   std::string profile = "lunar_participant";
   double duration_s = 30.0;
   std::string out_file;  ///< empty: stdout
+  std::optional<std::uint64_t> inject_abort_run_id;
+  std::string inject_report;
+  std::string security_dir;
+  std::string identity = "probe";
 };
 
 /// One endpoint as discovery announced it.
@@ -146,6 +157,13 @@ ProbeOptions parse_options(int argc, char** argv) {
   app.add_option("--duration-s", o.duration_s, "wall time to listen, s (SIGINT/SIGTERM end it earlier)")
       ->check(CLI::Range(0.1, 3600.0));
   app.add_option("--out", o.out_file, "file of the JSON lines (default stdout)");
+  app.add_option("--inject-abort", o.inject_abort_run_id,
+                 "also write a BenchControl CMD_ABORT for this run id every 100 ms (an intruder's)");
+  app.add_option("--inject-report", o.inject_report,
+                 "with --inject-abort: write {\"writes\", \"max_matched_readers\"} to this JSON file");
+  app.add_option("--secure", o.security_dir, "DDS Security with --identity's certificate from this folder")
+      ->check(CLI::ExistingDirectory);
+  app.add_option("--identity", o.identity, "with --secure: the certificate's name (default probe)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -179,6 +197,11 @@ fdds::DomainParticipantQos loopback_qos(const ProbeOptions& o) {
                                " is not loopback-only (builtin transports, multicast or no initial peer)");
   }
   qos.name("lunar-dds-probe");
+  if (!o.security_dir.empty()) {
+    for (auto& [k, v] : lunar::dds::security_properties(o.security_dir, o.identity)) {
+      qos.properties().properties().emplace_back(k, v);
+    }
+  }
   return qos;
 }
 
@@ -204,9 +227,34 @@ int run(const ProbeOptions& o) {
                                std::to_string(o.domain_id));
   }
   std::cerr << "lunar-dds-probe: listening on domain " << o.domain_id << " for " << o.duration_s << " s\n";
-  const auto listen_ns =
-      std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(o.duration_s));
-  waker.wait_for([&] { return shutdown.requested(); }, listen_ns);
+  const auto until = std::chrono::steady_clock::now() +
+                     std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(o.duration_s));
+  if (o.inject_abort_run_id) {
+    // The intruder's writer: the bench's own control QoS, so that only security can keep it out.
+    lunar::dds::Participant intruder(
+        {o.domain_id, o.profiles_file, o.profile, "lunar-dds-probe-intruder", -1, o.security_dir, o.identity});
+    lunar::dds::Writer<lunar::msg::BenchControl> w(intruder, "lunar_control_writer");
+    lunar::msg::BenchControl abort;
+    abort.command(lunar::msg::CMD_ABORT);
+    abort.run_id(*o.inject_abort_run_id);
+    int writes = 0;
+    int max_matched = 0;
+    while (!shutdown.requested() && std::chrono::steady_clock::now() < until) {
+      max_matched = std::max(max_matched, w.matched());
+      if (w.write(abort)) {
+        ++writes;
+      }
+      waker.wait_for([&] { return shutdown.requested(); }, std::chrono::milliseconds(100));
+    }
+    std::cerr << "lunar-dds-probe: " << writes << " CMD_ABORT written for run " << *o.inject_abort_run_id
+              << ", at most " << max_matched << " readers matched\n";
+    if (!o.inject_report.empty()) {
+      std::ofstream(o.inject_report) << nlohmann::json{{"writes", writes}, {"max_matched_readers", max_matched}}.dump()
+                                     << "\n";
+    }
+  } else {
+    waker.wait_for([&] { return shutdown.requested(); }, until - std::chrono::steady_clock::now());
+  }
   participant->delete_contained_entities();
   factory->delete_participant(participant);  // stops the discovery threads before the recorder goes
 

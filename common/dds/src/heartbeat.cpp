@@ -67,6 +67,9 @@ ServiceOptions parse_service_options(const std::string& process, int argc, char*
   app.add_option("--lockstep-timeout-s", o.lockstep_timeout_s,
                  "lockstep: the longest wait for a step's answers before the run is called stalled [s]")
       ->check(CLI::Range(0.1, 3600.0));
+  app.add_option("--secure", o.security_dir,
+                 "DDS Security: certificates, governance and permissions in DIR (deploy/security/make-security.sh)")
+      ->check(CLI::ExistingDirectory);
   if (process == "monitor") {
     auto* port = app.add_option("--live-port", o.live_port,
                                 "the live stream's port (Foxglove WebSocket + console over HTTP; 0: a free one)")

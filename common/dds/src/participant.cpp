@@ -18,6 +18,10 @@ std::string default_profiles_file() {
   return std::string(LUNAR_SOURCE_DIR) + "/deploy/profiles/lunar.xml";
 }
 
+std::string security_script() {
+  return std::string(LUNAR_SOURCE_DIR) + "/deploy/security/make-security.sh";
+}
+
 int resolve_domain_id(int cli_value) {
   int id = cli_value;
   std::string from = "--domain";
@@ -38,6 +42,35 @@ int resolve_domain_id(int cli_value) {
     throw ConfigError(from + " = " + std::to_string(id) + ": must be an integer in [0, 232]");
   }
   return id;
+}
+
+std::vector<std::string> security_files(const std::string& dir, const std::string& identity) {
+  const std::string d = dir.empty() || dir.back() == '/' ? dir : dir + "/";
+  return {d + "identity_ca.pem",    d + identity + ".pem", d + identity + ".key",
+          d + "permissions_ca.pem", d + "governance.p7s",  d + "permissions-" + identity + ".p7s"};
+}
+
+std::vector<std::pair<std::string, std::string>> security_properties(const std::string& dir,
+                                                                     const std::string& identity) {
+  const std::vector<std::string> f = security_files(dir, identity);
+  for (const auto& file : f) {
+    if (!std::ifstream(file)) {
+      throw ConfigError("--secure " + dir + ": " + file + ": cannot read the file (deploy/security/make-security.sh " +
+                        dir + " makes it)");
+    }
+  }
+  const std::string auth = "dds.sec.auth.builtin.PKI-DH.";
+  const std::string access = "dds.sec.access.builtin.Access-Permissions.";
+  // Fast DDS takes file URIs: "file://" and then the path.
+  return {{"dds.sec.auth.plugin", "builtin.PKI-DH"},
+          {auth + "identity_ca", "file://" + f[0]},
+          {auth + "identity_certificate", "file://" + f[1]},
+          {auth + "private_key", "file://" + f[2]},
+          {"dds.sec.access.plugin", "builtin.Access-Permissions"},
+          {access + "permissions_ca", "file://" + f[3]},
+          {access + "governance", "file://" + f[4]},
+          {access + "permissions", "file://" + f[5]},
+          {"dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC"}};
 }
 
 Participant::Participant(const ParticipantOptions& opts) : name_(opts.name) {
@@ -61,10 +94,20 @@ Participant::Participant(const ParticipantOptions& opts) : name_(opts.name) {
   if (opts.participant_id >= 0) {
     qos.wire_protocol().participant_id = opts.participant_id;
   }
+  const std::string identity = opts.identity.empty() ? opts.name : opts.identity;
+  if (!opts.security_dir.empty()) {
+    for (auto& [k, v] : security_properties(opts.security_dir, identity)) {
+      qos.properties().properties().emplace_back(k, v);
+    }
+  }
   participant_ = factory->create_participant(opts.domain_id, qos);
   if (participant_ == nullptr) {
     throw DdsError("cannot create participant with profile " + opts.profile + " on domain " +
-                   std::to_string(opts.domain_id));
+                   std::to_string(opts.domain_id) +
+                   (opts.security_dir.empty() ? std::string()
+                                              : " secured as " + identity + " from " + opts.security_dir +
+                                                    " (a certificate, key or signed document Fast DDS refused: "
+                                                    "its log above says which)"));
   }
   publisher_ = participant_->create_publisher(eprosima::fastdds::dds::PUBLISHER_QOS_DEFAULT);
   subscriber_ = participant_->create_subscriber(eprosima::fastdds::dds::SUBSCRIBER_QOS_DEFAULT);

@@ -207,6 +207,9 @@ class Supervisor {
     if (opts_.realtime) {
       argv.push_back("--realtime");
     }
+    if (sv.dds && !setup_.security_dir.empty()) {
+      argv.insert(argv.end(), {"--secure", setup_.security_dir});
+    }
     return argv;
   }
 

@@ -5,11 +5,16 @@
 
 #include <algorithm>
 #include <chrono>
+#include <filesystem>
 #include <memory>
+#include <optional>
+#include <thread>
 
 #include "lunar/bench/flight.hpp"
+#include "lunar/common/errors.hpp"
 #include "lunar/common/geometry.hpp"
 #include "lunar/dds/endpoints.hpp"
+#include "lunar/dds/participant.hpp"
 #include "lunar/dds/shutdown.hpp"
 #include "lunar/guidance/guidance_core.hpp"
 
@@ -94,8 +99,8 @@ Touchdown from_msg(const msg::TouchdownReport& m) {
 /// deletes them all (the participant last), after which sends are refused and polls find nothing.
 class DdsTransport final : public BenchTransport {
  public:
-  DdsTransport(int domain_id, const std::string& profiles)
-      : shutdown_(&waker_), bus_(std::make_unique<Bus>(domain_id, profiles, waker_)) {}
+  DdsTransport(int domain_id, const std::string& profiles, const std::string& security_dir)
+      : shutdown_(&waker_), bus_(std::make_unique<Bus>(domain_id, profiles, security_dir, waker_)) {}
 
   bool send_handover(const guidance::Handover& h, std::uint64_t run_id) override {
     if (!bus_) {
@@ -182,8 +187,8 @@ class DdsTransport final : public BenchTransport {
  private:
   /// Every DDS entity of the bench, declared in creation order (deleted in reverse).
   struct Bus {
-    Bus(int domain_id, const std::string& profiles, dds::Waker& waker)
-        : participant({domain_id, profiles, "lunar_bench_participant", "bench"}),
+    Bus(int domain_id, const std::string& profiles, const std::string& security_dir, dds::Waker& waker)
+        : participant({domain_id, profiles, "lunar_bench_participant", "bench", -1, security_dir}),
           control_w(participant, "lunar_control_writer", &waker),
           handover_w(participant, "lunar_control_writer", &waker),
           heartbeat_r(participant, "lunar_heartbeat_reader", &waker),
@@ -219,6 +224,53 @@ class DdsTransport final : public BenchTransport {
 
 }  // namespace
 
+/// The folder of DDS Security's files for --secure: --security-dir when given, else OUT/security,
+/// made by deploy/security/make-security.sh unless every file is there. Throws ConfigError
+/// naming the file that is missing, or the script's failure and its log.
+namespace fs = std::filesystem;
+
+static std::string prepare_security(const RunOptions& opts, const std::string& out_dir, ProcessLauncher& launcher) {
+  const std::vector<std::string> ids = {"bench", "monitor", "plant", "imu", "guidance", "can-bridge"};
+  const auto complete = [&](const std::string& dir) {
+    for (const auto& id : ids) {
+      for (const auto& f : dds::security_files(dir, id)) {
+        if (!fs::exists(f)) {
+          return f;
+        }
+      }
+    }
+    return std::string();
+  };
+  if (!opts.security_dir.empty()) {
+    if (const std::string missing = complete(opts.security_dir); !missing.empty()) {
+      throw ConfigError("--security-dir " + opts.security_dir + ": " + missing +
+                        ": no such file (deploy/security/make-security.sh " + opts.security_dir + " makes them)");
+    }
+    return fs::absolute(opts.security_dir).string();
+  }
+  const std::string dir = fs::absolute(fs::path(out_dir) / "security").string();
+  if (complete(dir).empty()) {
+    spdlog::info("DDS Security: the certificates and permissions in {}", dir);
+    return dir;
+  }
+  const std::string script = dds::security_script();
+  const std::string log = (fs::path(out_dir) / "logs" / "security.log").string();
+  std::string error;
+  const pid_t pid = spawn_process({"/bin/bash", script, dir}, log, SpawnOptions{true, false}, error);
+  if (pid < 0) {
+    throw ConfigError("--secure: " + error);
+  }
+  std::optional<int> code;
+  while (!(code = launcher.poll(pid)).has_value()) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  if (*code != 0 || !complete(dir).empty()) {
+    throw ConfigError("--secure: " + script + " " + dir + " failed (exit " + std::to_string(*code) + "); see " + log);
+  }
+  spdlog::info("DDS Security: new CAs, certificates and permissions in {}", dir);
+  return dir;
+}
+
 int run_bench(const RunOptions& opts, ProcessLauncher& launcher) {
   const Scenario sc = load_scenario(opts.scenario_file);
   load_flight_for(sc);  // refused at start (exit 2) when it contradicts the scenario
@@ -226,6 +278,9 @@ int run_bench(const RunOptions& opts, ProcessLauncher& launcher) {
   RunSummary s = begin_summary(opts, sc);
   SteadyClock clock;
   if (opts.inprocess) {
+    if (opts.secure) {
+      throw ConfigError("--secure: secures the DDS participants of the multi-process bench; --inprocess has none");
+    }
     return run_inprocess_mode(opts, sc, s, clock);
   }
   BenchSetup setup;
@@ -238,8 +293,11 @@ int run_bench(const RunOptions& opts, ProcessLauncher& launcher) {
   for (const auto& n : remove_dead_dds_ports(setup.domain_id, setup.shm_dir)) {
     spdlog::info("removed shared memory {}/{} of a dead port of domain {}", setup.shm_dir, n, setup.domain_id);
   }
+  if (opts.secure) {
+    setup.security_dir = prepare_security(opts, s.out_dir, launcher);
+  }
   setup.shm_before = list_dds_shm(setup.shm_dir);  // before the bench's own participant
-  DdsTransport transport(setup.domain_id, setup.profiles_file);
+  DdsTransport transport(setup.domain_id, setup.profiles_file, setup.security_dir);
   return run_supervised(opts, sc, setup, launcher, transport, clock, s);
 }
 

@@ -47,6 +47,8 @@ struct ServiceOptions {
   std::string console_dir;
   /// Monitor: the recording's segment, 1 and up after a restart mid-run (its files get "-N").
   int segment = 0;
+  /// DDS Security from this folder (deploy/security/make-security.sh); "": none.
+  std::string security_dir;
 };
 
 /// Parses the services' common options (exits 2 with one line on bad options, 0 on --help).

@@ -10,6 +10,8 @@
 #include <mutex>
 #include <stdexcept>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace lunar::dds {
 
@@ -34,10 +36,30 @@ struct ParticipantOptions {
   /// is still full of what the writers pushed into it after the kill (a new participant that got
   /// the same id, and so the same port, received nothing over shared memory).
   int participant_id = -1;
+  /// DDS Security (authentication PKI-DH, access control, AES-GCM-GMAC) from this folder, made
+  /// by deploy/security/make-security.sh; "": none. The identity's files are
+  /// security_files(security_dir, identity).
+  std::string security_dir{};
+  std::string identity{};  ///< the certificate's name in security_dir (default: name)
 };
+
+/// The files DDS Security reads for identity in dir, in the order of the properties:
+/// identity_ca.pem, IDENTITY.pem, IDENTITY.key, permissions_ca.pem, governance.p7s,
+/// permissions-IDENTITY.p7s.
+std::vector<std::string> security_files(const std::string& dir, const std::string& identity);
+
+/// The participant properties of DDS Security for identity in dir: the builtin plugins
+/// (PKI-DH, Access-Permissions, AES-GCM-GMAC) and their files. Throws lunar::ConfigError naming
+/// the first file that cannot be read.
+std::vector<std::pair<std::string, std::string>> security_properties(const std::string& dir,
+                                                                     const std::string& identity);
 
 /// Default profiles file: $LUNAR_DDS_PROFILES, else the source tree's deploy/profiles/lunar.xml.
 std::string default_profiles_file();
+
+/// The source tree's deploy/security/make-security.sh (the CAs, certificates and signed
+/// documents of DDS Security).
+std::string security_script();
 
 /// Domain id: the CLI value when given (>= 0), else $LUNAR_DOMAIN, else 0. Throws
 /// lunar::ConfigError when out of [0, 232].

@@ -47,6 +47,10 @@ struct RunOptions {
   std::vector<std::string> bridge_args;
   /// The monitor's live stream port on 127.0.0.1 (0: a free one; -1: no live stream).
   int live_port = 8765;
+  /// DDS Security for every participant of the run (--secure): with security_dir's files, or
+  /// ("") with OUT/security made by deploy/security/make-security.sh when it is not complete.
+  bool secure = false;
+  std::string security_dir;
 };
 
 /// The CAN interface of RunOptions::guidance ("can:IFACE"), "" for "dds". Throws ConfigError
@@ -62,6 +66,8 @@ struct BenchSetup {
   /// What shm_dir held before the bench's own participant existed: never the run's to sweep
   /// (list_dds_shm).
   std::vector<std::string> shm_before;
+  /// DDS Security's folder every DDS service is given (--secure DIR); "": none.
+  std::string security_dir;
 };
 
 /// Stop of the services after STOP: how long the run waits for them to exit on their own [s]
