@@ -20,6 +20,14 @@ PACKAGES=(
   clang-14 libclang-rt-14-dev   # the libFuzzer builds (CAN decoder, MCAP reader)
   clang-format-14 clang-tidy-14 # deploy/format.sh --check and deploy/lint.sh, run by deploy/test.sh
 )
+# The monitor's UDP receive buffer (deploy/profiles/lunar.xml) is 4 MiB; the kernel bounds it.
+if [ -r /proc/sys/net/core/rmem_max ] && [ "$(cat /proc/sys/net/core/rmem_max)" -lt 4194304 ]; then
+  echo "deploy/setup.sh: net.core.rmem_max $(cat /proc/sys/net/core/rmem_max) -> 4194304 (the monitor's UDP buffer)"
+  S=""
+  [ "$(id -u)" = 0 ] || S=sudo
+  $S sysctl -q -w net.core.rmem_max=4194304 ||
+    echo "deploy/setup.sh: could not raise net.core.rmem_max: the monitor's UDP buffer stays smaller (more repairs, nothing lost)"
+fi
 missing=()
 for p in "${PACKAGES[@]}"; do
   # A nodejs that ships its own npm (NodeSource's conflicts with Debian's npm) counts for npm.

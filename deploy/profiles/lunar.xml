@@ -42,8 +42,10 @@
         <port_queue_capacity>16384</port_queue_capacity>
       </transport_descriptor>
       <!-- The recorder's and the supervisor's: UDP on 127.0.0.1 only, with a 4 MiB receive
-           buffer (the monitor takes some 20000 samples a second in lockstep; net.core.rmem_max
-           bounds it, 4 MiB on Debian 12 here). See lunar_monitor_participant. -->
+           buffer (the monitor takes some 20000 samples a second in lockstep). The kernel bounds
+           it by net.core.rmem_max (212992 bytes on a stock Debian 12): deploy/setup.sh raises
+           that to 4 MiB. A smaller buffer loses nothing (the readers are reliable) but makes
+           repairs. See lunar_monitor_participant. -->
       <transport_descriptor>
         <transport_id>lunar_udp_loopback_recorder</transport_id>
         <type>UDPv4</type>
@@ -81,7 +83,12 @@
       </rtps>
     </participant>
 
-    <!-- The monitor (the recorder) and the bench (the supervisor) have no shared-memory port.
+    <!-- The monitor (the recorder) and the bench (the supervisor) have no shared-memory port, and
+         the profiles they use (record, control, heartbeat, telemetry and real-time readers,
+         control and heartbeat writers) have data sharing OFF: Fast DDS shares the samples of an
+         unkeyed type through a shared-memory segment per reader whose notification mutex the
+         writers lock, the same hazard (a killed monitor's reader segment made the flight
+         computer's writer wait 10 s and die of that exception, integration.restart).
          Fast DDS 2.9's shared-memory port is guarded by an interprocess mutex that is not robust:
          a writer killed (SIGKILL) or stopped (SIGSTOP) while it pushes into a reader's port
          holds that mutex, and whoever locks it next waits 10 s and gets an exception ("Interprocess
@@ -218,6 +225,7 @@
       <qos>
         <reliability><kind>BEST_EFFORT</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
       <topic><historyQos><kind>KEEP_LAST</kind><depth>64</depth></historyQos></topic>
     </data_reader>
@@ -227,6 +235,7 @@
       <qos>
         <reliability><kind>RELIABLE</kind><max_blocking_time><sec>5</sec></max_blocking_time></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
       <topic><historyQos><kind>KEEP_LAST</kind><depth>32</depth></historyQos></topic>
       <times><heartbeatPeriod><sec>0</sec><nanosec>100000000</nanosec></heartbeatPeriod></times>
@@ -235,6 +244,7 @@
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
       <topic><historyQos><kind>KEEP_LAST</kind><depth>32</depth></historyQos></topic>
     </data_reader>
@@ -244,6 +254,7 @@
       <qos>
         <reliability><kind>RELIABLE</kind><max_blocking_time><sec>1</sec></max_blocking_time></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
       <topic><historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos></topic>
       <times><heartbeatPeriod><sec>0</sec><nanosec>100000000</nanosec></heartbeatPeriod></times>
@@ -252,6 +263,7 @@
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
       <topic><historyQos><kind>KEEP_LAST</kind><depth>8</depth></historyQos></topic>
     </data_reader>
@@ -261,6 +273,7 @@
       <qos>
         <reliability><kind>BEST_EFFORT</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
       <topic><historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos></topic>
     </data_reader>
@@ -270,6 +283,7 @@
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
       <topic>
         <historyQos><kind>KEEP_ALL</kind></historyQos>

@@ -5,9 +5,12 @@
 #   NAME.pem/.key            one certificate per service, subject CN=lunar-NAME,O=ORG, signed by the
 #                            identity CA (NAME: bench monitor plant imu guidance can-bridge)
 #   governance.xml/.p7s      the domain's rules (every domain of the bench, 0-232): no unauthenticated
-#                            participant, join access control, discovery and liveliness encrypted,
-#                            every message signed, every topic's data and metadata encrypted, read
-#                            and write access control on every topic
+#                            participant, join access control, endpoint discovery (SEDP) and
+#                            liveliness encrypted, every RTPS message after authentication signed,
+#                            every topic's data and metadata encrypted, read and write access control
+#                            on every topic. Participant announcements (SPDP) and the authentication
+#                            handshake stay in the clear, as DDS Security has them: a stranger sees
+#                            that participants exist (names, GUIDs), not their topics or data.
 #   permissions-NAME.xml/.p7s  what NAME may publish and subscribe (default: deny)
 # The services read them with --secure DIR (lunar/dds/participant.hpp names the files).
 #
@@ -42,6 +45,9 @@ while [ $# -gt 0 ]; do
   esac
 done
 [[ $ORG =~ ^[A-Za-z0-9\ ._-]+$ ]] || usage "--org = $ORG: letters, digits, space, . _ - only"
+for name in "${ONLY[@]+"${ONLY[@]}"}"; do
+  [[ $name =~ ^[a-z0-9-]+$ ]] || usage "--only $name: lower-case letters, digits and - only"
+done
 mkdir -p "$DIR" || usage "DIR = $DIR: cannot create it"
 [ -w "$DIR" ] || usage "DIR = $DIR: not writable"
 command -v openssl > /dev/null || { echo "make-security.sh: openssl is not installed (deploy/setup.sh)" >&2; exit 3; }
@@ -71,6 +77,14 @@ subs() {
     guidance | can-bridge) echo "$T/ImuSample $T/AltimeterSample $T/VelocimeterSample $T/HandoverState $T/BenchControl" ;;
   esac
 }
+# Every --deny names a service and one of its topics (a typo would deny nothing).
+for d in "${DENY[@]+"${DENY[@]}"}"; do
+  name=${d%%:*}
+  topic=${d#*:}
+  [[ " ${SERVICES[*]} " == *" $name "* ]] || usage "--deny $d: $name is not a service (${SERVICES[*]})"
+  [[ " $(pubs "$name") $(subs "$name") " == *" $topic "* ]] ||
+    usage "--deny $d: $topic is not a topic of $name ($(pubs "$name") $(subs "$name"))"
+done
 denied() {
   local d
   for d in "${DENY[@]+"${DENY[@]}"}"; do
@@ -139,14 +153,15 @@ ossl smime -sign -text -in governance.xml -out governance.p7s -signer permission
 not_before=$(date -u -d '-1 day' +%Y-%m-%dT%H:%M:%S)
 not_after=$(date -u -d '+3649 days' +%Y-%m-%dT%H:%M:%S)
 for name in "${ONLY[@]}"; do
-  [[ $name =~ ^[a-z0-9-]+$ ]] || usage "--only $name: lower-case letters, digits and - only"
   ossl ecparam -name prime256v1 -genkey -noout -out "$name.key"
   ossl req -new -key "$name.key" -sha256 -out "$name.csr" -subj "/O=$ORG/CN=lunar-$name"
   ossl x509 -req -in "$name.csr" -CA identity_ca.pem -CAkey identity_ca.key -CAcreateserial -sha256 -days 3650 \
     -out "$name.pem" -extfile <(printf 'basicConstraints=CA:FALSE\nkeyUsage=critical,digitalSignature,keyAgreement\n')
   rm -f "$name.csr"
   # The subject as Fast DDS compares it (RFC 2253: the last field first).
-  subject=$(openssl x509 -in "$name.pem" -noout -subject -nameopt RFC2253 | sed 's/^subject=//')
+  subject=$(openssl x509 -in "$name.pem" -noout -subject -nameopt RFC2253) ||
+    { echo "make-security.sh: openssl x509 -subject failed on $name.pem" >&2; exit 3; }
+  subject=${subject#subject=}
   {
     cat <<XML
 <?xml version="1.0" encoding="UTF-8"?>

@@ -3,6 +3,7 @@
 
 #include <chrono>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 
 #include "lunar/common/errors.hpp"
@@ -161,6 +162,11 @@ const std::string& security_dir() {
     const std::string d = ::testing::TempDir() + "/lunar_dds_test_security_" + std::to_string(::getpid());
     const std::string cmd = std::string(LUNAR_SOURCE_DIR) + "/deploy/security/make-security.sh " + d + " > /dev/null";
     EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
+    static const std::string gone = d;
+    std::atexit([] {
+      std::error_code ec;
+      std::filesystem::remove_all(gone, ec);  // its CA keys do not stay in /tmp
+    });
     return d;
   }();
   return dir;
@@ -222,6 +228,8 @@ TEST(DdsTest, AMissingSecurityFileIsAClearError) {
                                          "(deploy/security/make-security.sh " +
                                          d + " makes it)");
   }
+  std::error_code ec;
+  std::filesystem::remove_all(d, ec);
   const auto props = security_properties(security_dir(), "plant");
   ASSERT_EQ(props.size(), 9u);
   EXPECT_EQ(props[0], (std::pair<std::string, std::string>{"dds.sec.auth.plugin", "builtin.PKI-DH"}));

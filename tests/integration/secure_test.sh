@@ -20,10 +20,17 @@ rm -rf "$WORK" && mkdir -p "$WORK"
 SC=$SRC/deploy/scenarios/terminal-gate.yaml
 domain=$(pick_domain 19)
 PROBES=()
-cleanup() { for p in "${PROBES[@]+"${PROBES[@]}"}"; do kill "$p" 2> /dev/null || true; done; }
+bench=
+# On any exit: the probes and a bench still running stopped by pid (SIGINT, then SIGKILL after 30 s).
+cleanup() {
+  for p in "${PROBES[@]+"${PROBES[@]}"}"; do kill -KILL "$p" 2> /dev/null || true; done
+  if [ -n "$bench" ] && kill -0 "$bench" 2> /dev/null; then
+    kill -INT "$bench"
+    timeout 30 tail --pid="$bench" -f /dev/null || kill -KILL "$bench" 2> /dev/null || true
+  fi
+}
 trap cleanup EXIT
 
-"$SRC/deploy/security/make-security.sh" "$WORK/sec" > /dev/null || fail "make-security.sh"
 "$SRC/deploy/security/make-security.sh" "$WORK/rogue" --org "Another bench" > /dev/null || fail "make-security.sh (rogue)"
 "$SRC/deploy/security/make-security.sh" "$WORK/deny" --deny imu:lunar/ImuSample > /dev/null ||
   fail "make-security.sh --deny"
@@ -63,10 +70,12 @@ intrude() {
 # finish NAME: waits for the bench ($bench; its exit code in $rc), then stops the probes and waits for them
 finish() {
   rc=0
-  timeout 120 tail --pid="$bench" -f /dev/null || { kill -INT "$bench"; fail "$1: the bench did not end in 120 s"; }
+  timeout 120 tail --pid="$bench" -f /dev/null || fail "$1: the bench did not end in 120 s"
   wait "$bench" || rc=$?
+  bench=
   for p in "${PROBES[@]+"${PROBES[@]}"}"; do
     kill -TERM "$p" 2> /dev/null || true
+    timeout 30 tail --pid="$p" -f /dev/null || fail "$1: a probe did not end 30 s after SIGTERM"
     wait "$p" || fail "$1: a probe failed: $(cat "$WORK"/*.err)"
   done
   PROBES=()
@@ -91,13 +100,15 @@ pass "plain run: an intruder without a certificate discovered $n bench endpoints
 fly plain
 finish plain
 [ "$rc" = 0 ] || { cat "$WORK/plain.log"; fail "plain: exit $rc"; }
-fly secure --secure --security-dir "$WORK/sec"
+fly secure --secure  # the certificates made by the bench, in OUT/security
 id=$(run_id_of "$bench") || fail "secure: no plant"
 intrude nocert "$id"
 intrude rogue "$id" --secure "$WORK/rogue" --identity monitor
 finish secure
 [ "$rc" = 0 ] || { cat "$WORK/secure.log"; fail "secure: exit $rc"; }
 [ "$(json "$WORK/secure.json" "j['guidance_aborted']")" = False ] || fail "secure: guidance aborted"
+[ -s "$WORK/secure/security/governance.p7s" ] && [ -s "$WORK/secure/security/permissions-plant.p7s" ] ||
+  fail "secure: the bench made no certificates in OUT/security"
 assert_all_gone $(pids_of "$WORK/secure.json")
 d_plain=$(json "$WORK/plain/digest.json" "j['digest']")
 d_secure=$(json "$WORK/secure/digest.json" "j['digest']")

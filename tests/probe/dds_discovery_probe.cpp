@@ -157,13 +157,15 @@ ProbeOptions parse_options(int argc, char** argv) {
   app.add_option("--duration-s", o.duration_s, "wall time to listen, s (SIGINT/SIGTERM end it earlier)")
       ->check(CLI::Range(0.1, 3600.0));
   app.add_option("--out", o.out_file, "file of the JSON lines (default stdout)");
-  app.add_option("--inject-abort", o.inject_abort_run_id,
-                 "also write a BenchControl CMD_ABORT for this run id every 100 ms (an intruder's)");
+  auto* inject = app.add_option("--inject-abort", o.inject_abort_run_id,
+                                "also write a BenchControl CMD_ABORT for this run id every 100 ms (an intruder's)");
   app.add_option("--inject-report", o.inject_report,
-                 "with --inject-abort: write {\"writes\", \"max_matched_readers\"} to this JSON file");
-  app.add_option("--secure", o.security_dir, "DDS Security with --identity's certificate from this folder")
-      ->check(CLI::ExistingDirectory);
-  app.add_option("--identity", o.identity, "with --secure: the certificate's name (default probe)");
+                 "with --inject-abort: write {\"writes\", \"max_matched_readers\"} to this JSON file")
+      ->needs(inject);
+  auto* secure =
+      app.add_option("--secure", o.security_dir, "DDS Security with --identity's certificate from this folder")
+          ->check(CLI::ExistingDirectory);
+  app.add_option("--identity", o.identity, "with --secure: the certificate's name (default probe)")->needs(secure);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -249,8 +251,11 @@ int run(const ProbeOptions& o) {
     std::cerr << "lunar-dds-probe: " << writes << " CMD_ABORT written for run " << *o.inject_abort_run_id
               << ", at most " << max_matched << " readers matched\n";
     if (!o.inject_report.empty()) {
-      std::ofstream(o.inject_report) << nlohmann::json{{"writes", writes}, {"max_matched_readers", max_matched}}.dump()
-                                     << "\n";
+      std::ofstream report(o.inject_report);
+      report << nlohmann::json{{"writes", writes}, {"max_matched_readers", max_matched}}.dump() << "\n";
+      if (!report) {
+        throw lunar::ConfigError("--inject-report = " + o.inject_report + ": cannot write");
+      }
     }
   } else {
     waker.wait_for([&] { return shutdown.requested(); }, until - std::chrono::steady_clock::now());

@@ -282,10 +282,15 @@ class Supervisor {
     // fared meanwhile (its silence is counted from its last heartbeat ever heard).
     for (const auto& sv : services_) {
       const auto at = last_heard_s_.find(sv.name);
-      if (sv.dds && at != last_heard_s_.end() && at->second < now_s - limit_s && at->second < oldest_s &&
-          launcher_.stopped(pids_[sv.name])) {
+      if (!sv.dds || at == last_heard_s_.end()) {
+        continue;
+      }
+      // a restarted one is silent from its restart, not from its predecessor's last heartbeat
+      const auto restarted = restarted_at_s_.find(sv.name);
+      const double since = restarted == restarted_at_s_.end() ? at->second : std::max(at->second, restarted->second);
+      if (since < now_s - limit_s && since < oldest_s && launcher_.stopped(pids_[sv.name])) {
         oldest = &sv;
-        oldest_s = at->second;
+        oldest_s = since;
         oldest_stopped = true;
       }
     }
@@ -312,11 +317,15 @@ class Supervisor {
     }
     if (oldest != nullptr) {
       const auto hb = last_hb_.find(oldest->name);
-      const ServiceHeartbeat h = hb != last_hb_.end() ? hb->second : ServiceHeartbeat{};
       char text[160];
-      std::snprintf(text, sizeof text,
-                    "no heartbeat for %.1f s (--heartbeat-timeout-s %.1f); its last at sim t = %.3f s",
-                    now_s - oldest_s, limit_s, ns_to_s(h.sim_time_ns));
+      if (hb != last_hb_.end()) {
+        std::snprintf(text, sizeof text,
+                      "no heartbeat for %.1f s (--heartbeat-timeout-s %.1f); its last at sim t = %.3f s",
+                      now_s - oldest_s, limit_s, ns_to_s(hb->second.sim_time_ns));
+      } else {
+        std::snprintf(text, sizeof text, "no heartbeat for %.1f s (--heartbeat-timeout-s %.1f); none since it started",
+                      now_s - oldest_s, limit_s);
+      }
       if (oldest_stopped) {
         launcher_.resume(pids_[oldest->name]);  // the run is over; continued, it can stop cleanly
       }
@@ -424,6 +433,7 @@ class Supervisor {
       pids_[n] = fresh;
       all_.push_back(fresh);
       heard_at_s_[n] = now_s;  // silent from here on, it is called stalled like any other
+      restarted_at_s_[n] = now_s;
       last_hb_.erase(n);
       announce_pending_ = opts_.live_port >= 0;  // its live stream: a new token, maybe a new port
       stall_grace_until_s_ = now_s + kParticipantLeaseS + opts_.heartbeat_timeout_s;
@@ -717,15 +727,16 @@ class Supervisor {
   std::vector<pid_t> all_;
   std::vector<ServiceHeartbeat> heartbeats_;
   std::map<std::string, ServiceHeartbeat> last_hb_;
-  std::map<std::string, double> heard_at_s_;    ///< the bench's clock when each was last heard [s]
-  double last_stall_check_s_ = -1.0;            ///< the bench's clock at the last stalled_service()
-  double stall_grace_until_s_ = -1.0;           ///< no stall is called before this (a restart settling)
-  std::map<std::string, int> restarts_;         ///< restarts so far, by service
-  int monitor_segment_ = 0;                     ///< the monitor's recording segment (its restarts)
-  std::set<std::size_t> kills_done_;            ///< kill_service faults applied (index in sc_.faults)
-  std::map<pid_t, double> killed_at_s_;         ///< the bench's clock at its SIGKILL of each pid
-  std::map<std::string, double> last_heard_s_;  ///< the bench's clock at each one's last heartbeat (never reset)
-  bool announce_pending_ = false;               ///< a restarted monitor's live stream is still to be announced
+  std::map<std::string, double> heard_at_s_;      ///< the bench's clock when each was last heard [s]
+  double last_stall_check_s_ = -1.0;              ///< the bench's clock at the last stalled_service()
+  double stall_grace_until_s_ = -1.0;             ///< no stall is called before this (a restart settling)
+  std::map<std::string, double> restarted_at_s_;  ///< the bench's clock at each one's last restart
+  std::map<std::string, int> restarts_;           ///< restarts so far, by service
+  int monitor_segment_ = 0;                       ///< the monitor's recording segment (its restarts)
+  std::set<std::size_t> kills_done_;              ///< kill_service faults applied (index in sc_.faults)
+  std::map<pid_t, double> killed_at_s_;           ///< the bench's clock at its SIGKILL of each pid
+  std::map<std::string, double> last_heard_s_;    ///< the bench's clock at each one's last heartbeat (never reset)
+  bool announce_pending_ = false;                 ///< a restarted monitor's live stream is still to be announced
   TruthProgress last_truth_;
   std::optional<Touchdown> touchdown_;
   std::int64_t end_ns_ = 0;  ///< the plant's last instant, from its end report

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
+#include <fstream>
 #include <memory>
 #include <optional>
 #include <thread>
@@ -234,7 +235,7 @@ static std::string prepare_security(const RunOptions& opts, const std::string& o
   const auto complete = [&](const std::string& dir) {
     for (const auto& id : ids) {
       for (const auto& f : dds::security_files(dir, id)) {
-        if (!fs::exists(f)) {
+        if (!std::ifstream(f)) {  // readable, as the service that loads it needs
           return f;
         }
       }
@@ -244,7 +245,8 @@ static std::string prepare_security(const RunOptions& opts, const std::string& o
   if (!opts.security_dir.empty()) {
     if (const std::string missing = complete(opts.security_dir); !missing.empty()) {
       throw ConfigError("--security-dir " + opts.security_dir + ": " + missing +
-                        ": no such file (deploy/security/make-security.sh " + opts.security_dir + " makes them)");
+                        ": cannot read the file (deploy/security/make-security.sh " + opts.security_dir +
+                        " makes them)");
     }
     return fs::absolute(opts.security_dir).string();
   }
@@ -260,8 +262,18 @@ static std::string prepare_security(const RunOptions& opts, const std::string& o
   if (pid < 0) {
     throw ConfigError("--secure: " + error);
   }
+  // openssl takes about 2 s for the six identities; a script still running after 60 s is stuck.
+  constexpr double kScriptLimitS = 60.0;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(kScriptLimitS);
   std::optional<int> code;
   while (!(code = launcher.poll(pid)).has_value()) {
+    if (std::chrono::steady_clock::now() > deadline) {
+      launcher.kill(pid);
+      for (int i = 0; i < 250 && !launcher.poll(pid).has_value(); ++i) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      }
+      throw ConfigError("--secure: " + script + " " + dir + " did not finish within 60 s (killed); see " + log);
+    }
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
   if (*code != 0 || !complete(dir).empty()) {

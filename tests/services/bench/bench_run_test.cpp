@@ -762,6 +762,39 @@ TEST(BenchRunTest, StopAllOnTheFakeClockKillsWhatIgnoresSigtermAfterTheGrace) {
 namespace lunar::bench {
 namespace {
 
+// GIVEN a secured run (the adapter resolved a security folder) with a board on CAN and the
+// monitor killed once WHEN the services start and the monitor restarts THEN every DDS service,
+// the restarted monitor too, is given --secure DIR, and the board emulator (no DDS) is not.
+TEST(BenchRunTest, EveryDdsServiceAndARestartedMonitorAreGivenTheSecurityFolder) {
+  FakeBench b("secure");
+  b.setup.security_dir = "/var/lib/lunar/security";
+  b.opts.guidance = "can:vcan0";
+  b.opts.board_emu = true;
+  b.all_report(0.5, ServiceState::kReady);
+  b.transport.at(0.5, [&] { b.transport.heartbeat("can-bridge", ServiceState::kReady); });
+  b.transport.at(1.0, [&] { b.launcher.exit(kMonitor, 137); });
+  b.lands_at(3.0);
+  b.services_exit_on_stop();
+
+  b.run();
+
+  ASSERT_EQ(b.launcher.spawned.size(), 6u);  // monitor, plant, imu, board emulator, bridge, monitor again
+  const auto secured = [](const std::vector<std::string>& argv) {
+    for (std::size_t i = 0; i + 1 < argv.size(); ++i) {
+      if (argv[i] == "--secure") {
+        return argv[i + 1];
+      }
+    }
+    return std::string();
+  };
+  for (std::size_t i = 0; i < b.launcher.spawned.size(); ++i) {
+    const auto& argv = b.launcher.spawned[i];
+    const bool emu = argv[0].find("lunar-board-emu") != std::string::npos;
+    EXPECT_EQ(secured(argv), emu ? "" : "/var/lib/lunar/security") << argv[0] << " (spawn " << i << ")";
+  }
+  EXPECT_NE(b.launcher.spawned[5][0].find("lunar-monitor"), std::string::npos);
+}
+
 TEST(BenchRunTest, ABoardOnCanReplacesGuidanceBehindTheBridgeAndTheEmulatorIsStoppedLast) {
   // GIVEN --guidance can:vcan0 --board-emu --board-can vcan1 and a bridge argument
   FakeBench b("can");
