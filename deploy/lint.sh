@@ -18,7 +18,7 @@ command -v clang-tidy-14 > /dev/null || { echo "lint: clang-tidy-14 not found (d
 patterns=('common/core/src/moon.cpp' 'common/descent/src/*.cpp' 'services/guidance/core/*.cpp'
   'hil/bridge/core/*.cpp' 'hil/can/src/codec.cpp' 'hil/can/src/e2e.cpp' 'hil/can/src/signals.cpp'
   'services/monitor/core/*.cpp' 'services/monitor/live/foxglove.cpp' 'common/src/mcap_reader.cpp'
-  'services/bench/core/campaign.cpp' 'services/bench/core/slurm.cpp')
+  'services/bench/core/campaign.cpp' 'services/bench/core/slurm.cpp' 'services/bench/core/hosts.cpp')
 [ "$all" = 1 ] && patterns+=('services/bench/core/*.cpp' 'services/plant/core/*.cpp' 'services/imu/core/*.cpp')
 mapfile -t files < <(git ls-files "${patterns[@]}")
 # Each file of the list must be one the build compiles (else clang-tidy guesses its flags).

@@ -247,6 +247,12 @@ set_tests_properties(integration.secure PROPERTIES LABELS integration RESOURCE_L
 if(LUNAR_FLIGHT_BIN_DIR)
   set_tests_properties(integration.secure PROPERTIES FIXTURES_REQUIRED flight_bin)
 endif()
+# A bench spread over two hosts (lunar-bench run --hosts): two network namespaces joined by a veth
+# pair, the plant and the sensor emulator in one, the flight computer, the monitor and the bench in
+# the other, plain and --secure: the loopback run's digest, the traffic on the veth only, the topic
+# names encrypted.
+lunar_add_flight_test(NAME hosts SCRIPT hosts_test.sh TIMEOUT 300)
+set_tests_properties(integration.hosts PROPERTIES SKIP_RETURN_CODE 77)
 # lunar-bench campaign --engine slurm on a one-node Slurm cluster it starts (munge, slurmctld,
 # slurmd; stopped by pid): the local engine's results, --resume, a crash and a cancelled task, SIGINT.
 lunar_add_flight_test(NAME slurm SCRIPT slurm_test.sh TIMEOUT 900 PROCESSORS 2)

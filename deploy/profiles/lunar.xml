@@ -55,6 +55,25 @@
           <address>127.0.0.1</address>
         </interfaceWhiteList>
       </transport_descriptor>
+      <!-- A bench spread over hosts (lunar-bench run --hosts FILE, deploy/hosts/): UDP only, on
+           the hosts' own addresses. Every host's address is in the white list: Fast DDS keeps
+           those that are a local interface's (each host binds its own; one profile serves all),
+           and not 127.0.0.1 (a peer's locator on loopback would point at the receiver's own
+           host). No shared memory: processes on one machine in two network namespaces would
+           otherwise meet through /dev/shm instead of the wire between them. The addresses are
+           those of integration.hosts' two network namespaces, lander 10.77.0.1 and ground
+           10.77.0.2 (tests/integration/hosts_test.sh): put your hosts' here and in
+           lunar_hosts_participant's initial peers. -->
+      <transport_descriptor>
+        <transport_id>lunar_udp_hosts</transport_id>
+        <type>UDPv4</type>
+        <maxInitialPeersRange>32</maxInitialPeersRange>
+        <receiveBufferSize>4194304</receiveBufferSize>
+        <interfaceWhiteList>
+          <address>10.77.0.1</address>
+          <address>10.77.0.2</address>
+        </interfaceWhiteList>
+      </transport_descriptor>
     </transport_descriptors>
 
     <participant profile_name="lunar_participant" is_default_profile="true">
@@ -145,6 +164,36 @@
           </metatrafficUnicastLocatorList>
           <initialPeersList>
             <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
+          </initialPeersList>
+        </builtin>
+      </rtps>
+    </participant>
+
+    <!-- Every participant of a bench spread over hosts (lunar-bench run --hosts FILE gives it to
+         each service with --dds-profile, and takes it itself): discovery by unicast to every
+         host's address (the metatraffic locator without an address is expanded to the white
+         list's local ones, so no multicast locator exists), user data on the same. -->
+    <participant profile_name="lunar_hosts_participant">
+      <rtps>
+        <useBuiltinTransports>false</useBuiltinTransports>
+        <userTransports>
+          <transport_id>lunar_udp_hosts</transport_id>
+        </userTransports>
+        <builtin>
+          <discovery_config>
+            <leaseDuration><sec>10</sec></leaseDuration>
+            <leaseAnnouncement><sec>1</sec></leaseAnnouncement>
+            <initialAnnouncements>
+              <count>10</count>
+              <period><nanosec>100000000</nanosec></period>
+            </initialAnnouncements>
+          </discovery_config>
+          <metatrafficUnicastLocatorList>
+            <locator><udpv4><address>0.0.0.0</address></udpv4></locator>
+          </metatrafficUnicastLocatorList>
+          <initialPeersList>
+            <locator><udpv4><address>10.77.0.1</address></udpv4></locator>
+            <locator><udpv4><address>10.77.0.2</address></udpv4></locator>
           </initialPeersList>
         </builtin>
       </rtps>

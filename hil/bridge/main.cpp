@@ -24,6 +24,9 @@ int main(int argc, char** argv) {
   app.add_option("--secure", o.service.security_dir,
                  "DDS Security: certificates, governance and permissions in DIR (deploy/security/make-security.sh)")
       ->check(CLI::ExistingDirectory);
+  app.add_option("--dds-profile", o.service.participant_profile,
+                 "the participant profile in --profiles (default lunar_participant; lunar_hosts_participant on a bench "
+                 "spread over hosts)");
   app.add_option("--out", o.service.out_dir, "output directory of the run (the candump log goes there)");
   app.add_flag("--realtime", o.service.realtime, "real time: no waiting for the board's cycle outputs");
   app.add_option("--run-id", o.service.run_id, "identifier of the run (BenchControl.run_id)");

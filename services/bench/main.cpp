@@ -51,6 +51,10 @@ int main(int argc, char** argv) {
   run->add_option("--out", opts.out_dir, "directory for everything the run produces (default out/<scenario name>)");
   run->add_option("--profiles", opts.profiles_file,
                   "Fast DDS XML profiles (default $LUNAR_DDS_PROFILES or deploy/profiles/lunar.xml)");
+  run->add_option("--hosts", opts.hosts_file,
+                  "a bench spread over hosts: where each service runs, the command that starts it there, the "
+                  "participant profile of all (deploy/hosts/)")
+      ->check(CLI::ExistingFile);
   run->add_option("--bin-dir", opts.bin_dir, "directory of the service executables (default: next to lunar-bench)");
   run->add_option("--discovery-timeout-s", opts.discovery_timeout_s, "seconds to wait for every service to be ready")
       ->check(CLI::Range(1.0, 600.0));
@@ -101,6 +105,15 @@ int main(int argc, char** argv) {
   campaign->add_option("--domain-base", copts.domain_base, "job slot k flies on DDS domain BASE + k (default 120)")
       ->check(CLI::Range(0, 232));
   campaign->add_option("--profiles", copts.profiles_file, "Fast DDS XML profiles of every run");
+  auto* campaign_secure =
+      campaign->add_flag("--secure", copts.secure,
+                         "DDS Security for every multi-process flight, with one set of certificates for the campaign");
+  campaign
+      ->add_option("--security-dir", copts.security_dir,
+                   "with --secure: the folder of deploy/security/make-security.sh (default: OUT/security, made "
+                   "when not complete)")
+      ->check(CLI::ExistingDirectory)
+      ->needs(campaign_secure);
   campaign->add_option("--bin-dir", copts.bin_dir, "directory of lunar-bench and the services (default: this one's)");
   bool campaign_quiet = false;
   campaign->add_flag("--quiet", campaign_quiet, "no progress line");

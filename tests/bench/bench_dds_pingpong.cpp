@@ -4,9 +4,15 @@
 // the largest of a bus step), the pong process answers each with a ThrustCommand (the flight
 // computer's), and each side blocks in DataReader::wait_for_unread_message between samples.
 // Prints JSON: round-trip times (median, p90, p99) and the one-way hop (half the median).
+// --secure DIR: both participants under DDS Security with the certificates of
+// deploy/security/make-security.sh, the ping as the plant and the pong as the sensor emulator
+// (the permissions grant them nothing else): the ping is a TruthState on lunar/TruthState and the
+// answer an ImuSample on lunar/ImuSample. --participant-profile and --pong-run place the pong on
+// another host (lunar_hosts_participant; ip netns exec NS).
 //
-// usage: bench_dds_pingpong [--profiles FILE] [--domain N] [--count N] [--warmup N]
-//        (forks the pong process itself; --role pong is that child)
+// usage: bench_dds_pingpong [--profiles FILE] [--participant-profile NAME] [--domain N] [--count N]
+//        [--warmup N] [--secure DIR] [--pong-run WORD]...
+//        (starts the pong process itself, through the --pong-run prefix; --role pong is that child)
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -21,6 +27,7 @@
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
+#include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -38,6 +45,9 @@ using eprosima::fastrtps::types::ReturnCode_t;
 
 struct Options {
   std::string profiles;
+  std::string participant_profile = "lunar_participant";
+  std::string security_dir;           ///< "": plain
+  std::vector<std::string> pong_run;  ///< the pong's command prefix (another host)
   int domain = 61;
   int count = 20000;
   int warmup = 500;
@@ -91,14 +101,34 @@ double percentile(std::vector<double> v, double p) {
   return v[std::min(i, v.size() - 1)];
 }
 
+/// The participant of one side: secured as identity (plant, imu) with --secure.
+lunar::dds::ParticipantOptions side(const Options& o, const std::string& name, const std::string& identity) {
+  lunar::dds::ParticipantOptions po{o.domain, o.profiles, o.participant_profile, name};
+  if (!o.security_dir.empty()) {
+    po.security_dir = o.security_dir;
+    po.identity = identity;
+  }
+  return po;
+}
+
+/// The topics: the bench's own under --secure (the only ones the permissions grant), else the
+/// benchmark's.
+std::string ping_topic(const Options& o) {
+  return o.security_dir.empty() ? "bench/ping" : "lunar/TruthState";
+}
+std::string pong_topic(const Options& o) {
+  return o.security_dir.empty() ? "bench/pong" : "lunar/ImuSample";
+}
+
+template <class Answer>
 int pong(const Options& o) {
-  lunar::dds::Participant p({o.domain, o.profiles, "lunar_participant", "pingpong-pong"});
-  DataReader* r = make_reader<lunar::msg::TruthState>(p, "bench/ping");
-  DataWriter* w = make_writer<lunar::msg::ThrustCommand>(p, "bench/pong");
+  lunar::dds::Participant p(side(o, "pingpong-pong", "imu"));
+  DataReader* r = make_reader<lunar::msg::TruthState>(p, ping_topic(o));
+  DataWriter* w = make_writer<Answer>(p, pong_topic(o));
   if (!wait_matched(w, r)) return 3;
   lunar::msg::TruthState in;
-  lunar::msg::ThrustCommand out;
-  out.header().source("guidance");
+  Answer out;
+  out.header().source("pong");
   for (int i = 0; i < o.count + o.warmup; ++i) {
     if (!take_one(r, in)) return 3;
     out.header().seq(in.header().seq());
@@ -109,20 +139,31 @@ int pong(const Options& o) {
   return 0;
 }
 
+template <class Answer>
 int ping(const Options& o, const std::string& self) {
+  std::vector<std::string> argv = o.pong_run;
+  argv.insert(argv.end(), {self, "--role", "pong", "--profiles", o.profiles, "--participant-profile",
+                           o.participant_profile, "--domain", std::to_string(o.domain), "--count",
+                           std::to_string(o.count), "--warmup", std::to_string(o.warmup)});
+  if (!o.security_dir.empty()) {
+    argv.insert(argv.end(), {"--secure", o.security_dir});
+  }
+  std::vector<char*> args;
+  for (auto& a : argv) {
+    args.push_back(a.data());
+  }
+  args.push_back(nullptr);
   const pid_t child = fork();
   if (child == 0) {
-    const std::string d = std::to_string(o.domain), c = std::to_string(o.count), wu = std::to_string(o.warmup);
-    execl(self.c_str(), self.c_str(), "--role", "pong", "--profiles", o.profiles.c_str(), "--domain", d.c_str(),
-          "--count", c.c_str(), "--warmup", wu.c_str(), static_cast<char*>(nullptr));
+    execvp(args[0], args.data());
     _exit(127);
   }
   int rc = 0;
   std::vector<double> rtt_us;
   {
-    lunar::dds::Participant p({o.domain, o.profiles, "lunar_participant", "pingpong-ping"});
-    DataWriter* w = make_writer<lunar::msg::TruthState>(p, "bench/ping");
-    DataReader* r = make_reader<lunar::msg::ThrustCommand>(p, "bench/pong");
+    lunar::dds::Participant p(side(o, "pingpong-ping", "plant"));
+    DataWriter* w = make_writer<lunar::msg::TruthState>(p, ping_topic(o));
+    DataReader* r = make_reader<Answer>(p, pong_topic(o));
     if (!wait_matched(w, r)) {
       std::cerr << "bench_dds_pingpong: no match within 10 s\n";
       rc = 3;
@@ -130,7 +171,7 @@ int ping(const Options& o, const std::string& self) {
     lunar::msg::TruthState out;
     out.vehicle("lander");
     out.header().source("plant");
-    lunar::msg::ThrustCommand in;
+    Answer in;
     rtt_us.reserve(static_cast<std::size_t>(o.count));
     for (int i = 0; rc == 0 && i < o.count + o.warmup; ++i) {
       out.header().seq(static_cast<std::uint32_t>(i + 1));
@@ -156,15 +197,19 @@ int ping(const Options& o, const std::string& self) {
   const double med = percentile(rtt_us, 0.5);
   nlohmann::json j;
   j["benchmark"] = "dds_pingpong";
-  j["samples"] = {{"ping", "lunar::msg::TruthState"}, {"pong", "lunar::msg::ThrustCommand"}};
+  j["samples"] = {{"ping", "lunar::msg::TruthState"},
+                  {"pong", o.security_dir.empty() ? "lunar::msg::ThrustCommand" : "lunar::msg::ImuSample"}};
   lunar::msg::TruthState ts;
   ts.vehicle("lander");
   ts.header().source("plant");
-  lunar::msg::ThrustCommand tc;
-  tc.header().source("guidance");
+  Answer tc;
+  tc.header().source("pong");
   j["ping_cdr_bytes"] = lunar::dds::serialize(ts).size();
   j["pong_cdr_bytes"] = lunar::dds::serialize(tc).size();
   j["qos"] = "lunar_lockstep_writer / lunar_lockstep_reader";
+  j["participant_profile"] = o.participant_profile;
+  j["secure"] = !o.security_dir.empty();
+  j["topics"] = {ping_topic(o), pong_topic(o)};
   j["round_trips"] = rtt_us.size();
   j["rtt_median_us"] = med;
   j["rtt_p90_us"] = percentile(rtt_us, 0.9);
@@ -185,9 +230,19 @@ int main(int argc, char** argv) {
   app.add_option("--count", o.count, "timed round trips")->check(CLI::Range(10, 10'000'000));
   app.add_option("--warmup", o.warmup, "untimed round trips first")->check(CLI::Range(0, 1'000'000));
   app.add_option("--role", o.role, "ping (default: forks the pong) or pong")->check(CLI::IsMember({"ping", "pong"}));
+  app.add_option("--participant-profile", o.participant_profile, "participant profile of both sides");
+  app.add_option("--secure", o.security_dir, "DDS Security from this folder (deploy/security/make-security.sh)")
+      ->check(CLI::ExistingDirectory);
+  app.add_option("--pong-run", o.pong_run, "a word of the pong's command prefix (repeatable: --pong-run ip ...)");
   CLI11_PARSE(app, argc, argv);
   try {
-    return o.role == "pong" ? pong(o) : ping(o, "/proc/self/exe");
+    // The pong is this executable again, by its real path (it may start in another namespace).
+    std::error_code ec;
+    const std::string self = std::filesystem::read_symlink("/proc/self/exe", ec).string();
+    if (o.role == "pong") {
+      return o.security_dir.empty() ? pong<lunar::msg::ThrustCommand>(o) : pong<lunar::msg::ImuSample>(o);
+    }
+    return o.security_dir.empty() ? ping<lunar::msg::ThrustCommand>(o, self) : ping<lunar::msg::ImuSample>(o, self);
   } catch (const std::exception& e) {
     std::cerr << "bench_dds_pingpong: " << e.what() << "\n";
     return 3;

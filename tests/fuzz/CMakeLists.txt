@@ -49,16 +49,18 @@ lunar_add_fuzz(NAME mcap_read_fuzz SECONDS 20
   LIBS -lz -lzstd)
 
 # The parsers of the bench's input files: scenario, flight configuration (with its base files from
-# deploy/flight) and campaign (with its base scenarios, every run planned), the first byte choosing
-# which; the seeds are the shipped files of deploy/.
+# deploy/flight), campaign (with its base scenarios, every run planned) and hosts file, the first
+# byte choosing which; the seeds are the shipped files of deploy/.
 file(GLOB parse_headers ${CMAKE_SOURCE_DIR}/common/include/lunar/common/*.hpp
      ${CMAKE_SOURCE_DIR}/services/guidance/core/include/lunar/guidance/*.hpp
      ${CMAKE_SOURCE_DIR}/services/guidance/config/include/lunar/guidance/*.hpp
-     ${CMAKE_SOURCE_DIR}/services/bench/core/include/lunar/bench/campaign.hpp)
+     ${CMAKE_SOURCE_DIR}/services/bench/core/include/lunar/bench/campaign.hpp
+     ${CMAKE_SOURCE_DIR}/services/bench/core/include/lunar/bench/hosts.hpp)
 # (Of the guidance core only the flight configuration's checks, core/config.cpp.)
 lunar_add_fuzz(NAME config_parse_fuzz SECONDS 25
   SOURCES ${CMAKE_SOURCE_DIR}/common/src/scenario.cpp ${CMAKE_SOURCE_DIR}/services/guidance/config/flight_config.cpp
           ${CMAKE_SOURCE_DIR}/services/bench/core/campaign.cpp ${CMAKE_SOURCE_DIR}/services/guidance/core/config.cpp
+          ${CMAKE_SOURCE_DIR}/services/bench/core/hosts.cpp
   INCLUDES ${CMAKE_SOURCE_DIR}/common/include ${CMAKE_SOURCE_DIR}/common/core/include
            ${CMAKE_SOURCE_DIR}/common/descent/include ${CMAKE_SOURCE_DIR}/services/guidance/core/include
            ${CMAKE_SOURCE_DIR}/services/guidance/config/include ${CMAKE_SOURCE_DIR}/services/bench/core/include

@@ -96,12 +96,17 @@ assert_all_gone $(pids_of "$WORK/missing.json")
 pass "missing service named: $msg"
 
 # SIGINT to the bench mid-run: every service is stopped cleanly, no shared memory is left.
-# Dead ports of its domain left by an earlier run (files no process uses) are removed first.
+# Dead ports of its domain left by an earlier run (files no process uses) are removed first, and
+# so is an earlier crash's segment.
 D5=$(pick_domain 5)
 stale=$((7400 + 250 * D5 + 13))
 : > "/dev/shm/fastrtps_port$stale"
 : > "/dev/shm/sem.fastrtps_port${stale}_mutex"
 : > "/dev/shm/sem.fastrtps_port$((stale + 2))_mutex"
+# and a segment an earlier crash left (no process maps it, unchanged for two minutes), of any domain
+crashed="fastrtps_crashed_segment_$$"
+: > "/dev/shm/$crashed"
+touch -d '2 minutes ago' "/dev/shm/$crashed"
 shm_before=$(ls /dev/shm | sort)
 timeout 120 "$BIN/lunar-bench" run "$WORK/long.yaml" --quiet --domain "$(pick_domain 5)" \
   --out "$WORK/int" --json "$WORK/int.json" > "$WORK/int.stdout" 2>&1 &
@@ -122,4 +127,7 @@ for f in "fastrtps_port$stale" "sem.fastrtps_port${stale}_mutex" "sem.fastrtps_p
   grep -q "removed shared memory /dev/shm/$f of a dead port of domain $D5" "$WORK/int.stdout" ||
     fail "SIGINT run: the dead port file $f was not removed before the run"
 done
-pass "SIGINT: run aborted, every service exited 0, no shared memory left, the dead ports of its domain removed first"
+grep -q "removed shared memory /dev/shm/$crashed that no process has used for a minute" "$WORK/int.stdout" ||
+  fail "SIGINT run: the crashed run's segment $crashed was not removed before the run"
+[ ! -e "/dev/shm/$crashed" ] || fail "SIGINT run: $crashed is still there"
+pass "SIGINT: run aborted, every service exited 0, no shared memory left, the dead ports of its domain and a crash's segment removed first"

@@ -7,7 +7,8 @@
 #   2. every declared dispersion changed what it names: each run's services report (read back from
 #      their configured state) the value drawn, and those values differ from run to run and from
 #      the base scenario;
-#   3. one run's scenario.yaml, flown alone by lunar-bench run, gives the identical touchdown;
+#   3. one run's scenario.yaml, flown alone by lunar-bench run, gives the identical touchdown; a
+#      --secure campaign's run (DDS Security, one set of certificates for the campaign) too;
 #   4. --resume flies nothing again; a bench that crashes (a wrapper that kills itself for one run)
 #      or hangs (killed after --hang-after-s, nothing of it left) is recorded as an error with its
 #      reason, and the campaign goes on;
@@ -99,6 +100,23 @@ a, b = (json.load(open(p)) for p in sys.argv[1:3])
 assert a["touchdown"] == b["touchdown"], (a["touchdown"], b["touchdown"])
 assert a["digest"] == b["digest"], (a["digest"], b["digest"])
 print(f"run 0003 alone: the same touchdown ({a['touchdown']['vertical_speed_mps']:.4f} m/s) and digest {a['digest']}")
+PY
+
+# 3b. --secure: every flight under DDS Security with the campaign's one set of certificates (made
+# in OUT/security): run 0000 again, the same touchdown and digest as plain
+rc=0
+"$BIN/lunar-bench" campaign "$CAMPAIGN" --out "$WORK/secure" --limit 1 --secure --domain-base "$base" --quiet \
+  > "$WORK/secure.out" 2>&1 || rc=$?
+[ "$rc" = 0 ] || { cat "$WORK/secure.out"; fail "the secure campaign exited $rc"; }
+[ -s "$WORK/secure/security/governance.p7s" ] && [ -s "$WORK/secure/security/permissions-plant.p7s" ] ||
+  fail "the secure campaign made no certificates in OUT/security"
+/usr/bin/python3 - "$WORK/smoke/runs/0000/run.json" "$WORK/secure/runs/0000/run.json" <<'PY' || fail "secure run 0000"
+import json, sys
+a, b = (json.load(open(p)) for p in sys.argv[1:3])
+assert a["secure"] is False and b["secure"] is True, (a["secure"], b["secure"])
+assert a["touchdown"] == b["touchdown"], (a["touchdown"], b["touchdown"])
+assert a["digest"] == b["digest"], (a["digest"], b["digest"])
+print(f"run 0000 in a --secure campaign: the same touchdown and digest {b['digest']}")
 PY
 
 # 4. --resume: nothing to fly again

@@ -7,6 +7,20 @@ pass() { echo "PASS: $*"; }
 json() { python3 -c "import json,sys; j=json.load(open(sys.argv[1])); print($2)" "$1"; }
 # A domain id of its own for each test run, so tests side by side never meet.
 pick_domain() { echo $(( ($$ + ${1:-0}) % 150 + 20 )); }
+# child_pid PARENT NAME: the pid of PARENT's child whose comm is NAME (polled for at most 30 s).
+child_pid() {
+  local parent=$1 name=$2 c i
+  for i in $(seq 300); do
+    for c in /proc/[0-9]*; do
+      if [ "$(awk '{print $4}' "$c/stat" 2> /dev/null)" = "$parent" ] && [ "$(cat "$c/comm" 2> /dev/null)" = "$name" ]; then
+        basename "$c"
+        return 0
+      fi
+    done
+    sleep 0.1
+  done
+  return 1
+}
 # Fails when any of the pids is still alive.
 assert_all_gone() {
   for p in "$@"; do

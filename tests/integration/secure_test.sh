@@ -38,17 +38,9 @@ grep -q "lunar/ImuSample" "$WORK/deny/permissions-imu.xml" && fail "--deny left 
 
 # The run id the bench gave its services (the plant's --run-id), polled for at most 30 s.
 run_id_of() {
-  local bench=$1 c i
-  for i in $(seq 300); do
-    for c in /proc/[0-9]*; do
-      if [ "$(awk '{print $4}' "$c/stat" 2> /dev/null)" = "$bench" ] && [ "$(cat "$c/comm" 2> /dev/null)" = lunar-plant ]; then
-        tr '\0' '\n' < "$c/cmdline" | grep -A1 -x -- --run-id | tail -1
-        return 0
-      fi
-    done
-    sleep 0.1
-  done
-  return 1
+  local pid
+  pid=$(child_pid "$1" lunar-plant) || return 1
+  tr '\0' '\n' < "/proc/$pid/cmdline" | grep -A1 -x -- --run-id | tail -1
 }
 
 # fly NAME [BENCH ARGS...]: the bench in the background; $bench its pid

@@ -13,21 +13,6 @@ rm -rf "$WORK" && mkdir -p "$WORK"
 SC=$SRC/deploy/scenarios/nominal.yaml
 domain=$(pick_domain 13)
 
-# The pid of the bench's child named NAME (polled for at most 30 s).
-child_pid() {
-  local bench=$1 name=$2 c i
-  for i in $(seq 300); do
-    for c in /proc/[0-9]*; do
-      if [ "$(awk '{print $4}' "$c/stat" 2> /dev/null)" = "$bench" ] && [ "$(cat "$c/comm" 2> /dev/null)" = "$name" ]; then
-        basename "$c"
-        return 0
-      fi
-    done
-    sleep 0.1
-  done
-  return 1
-}
-
 for svc in plant imu guidance monitor; do
   d=$WORK/$svc
   mkdir -p "$d"

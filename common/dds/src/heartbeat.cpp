@@ -70,6 +70,9 @@ ServiceOptions parse_service_options(const std::string& process, int argc, char*
   app.add_option("--secure", o.security_dir,
                  "DDS Security: certificates, governance and permissions in DIR (deploy/security/make-security.sh)")
       ->check(CLI::ExistingDirectory);
+  app.add_option("--dds-profile", o.participant_profile,
+                 "the participant profile in --profiles (default: the service's own; lunar_hosts_participant on a "
+                 "bench spread over hosts)");
   if (process == "monitor") {
     auto* port = app.add_option("--live-port", o.live_port,
                                 "the live stream's port (Foxglove WebSocket + console over HTTP; 0: a free one)")

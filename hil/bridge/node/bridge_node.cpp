@@ -110,7 +110,8 @@ int run_bridge_node(const BridgeOptions& opts) {
   dds::Waker waker;
   dds::ShutdownSignal shutdown(&waker);
   dds::Participant participant({dds::resolve_domain_id(opts.service.domain_id), opts.service.profiles_file,
-                                "lunar_participant", "can-bridge", -1, opts.service.security_dir});
+                                dds::participant_profile(opts.service, "lunar_participant"), "can-bridge", -1,
+                                opts.service.security_dir});
   const std::string wprof = opts.service.realtime ? "lunar_realtime_writer" : "lunar_lockstep_writer";
   const std::string rprof = opts.service.realtime ? "lunar_realtime_reader" : "lunar_lockstep_reader";
   dds::Reader<msg::ImuSample> imu_r(participant, rprof, &waker);

@@ -40,7 +40,8 @@ pid_t spawn_process(const std::vector<std::string>& argv, const std::string& log
   }
   args.push_back(nullptr);
   pid_t pid = -1;
-  const int rc = posix_spawn(&pid, args[0], &actions, &attr, args.data(), environ);
+  // spawnp: a hosts file's prefix (ip, ssh) is looked up in PATH; the services' paths are absolute.
+  const int rc = posix_spawnp(&pid, args[0], &actions, &attr, args.data(), environ);
   posix_spawn_file_actions_destroy(&actions);
   posix_spawnattr_destroy(&attr);
   if (rc != 0) {
@@ -162,6 +163,7 @@ std::map<pid_t, int> stop_all(ProcessLauncher& launcher, const std::vector<pid_t
 }  // namespace lunar::bench
 
 #include <algorithm>
+#include <chrono>
 #include <filesystem>
 #include <map>
 #include <optional>
@@ -240,7 +242,7 @@ std::set<std::string> shm_in_use(const std::string& dir) {
 }  // namespace
 
 std::vector<std::string> remove_orphan_dds_shm(const std::vector<std::string>& keep, int domain_id,
-                                               const std::string& dir, bool ports_only) {
+                                               const std::string& dir, bool ports_only, double others_min_age_s) {
   // The RTPS well-known ports of a domain (port base 7400, domain gain 250).
   const int first_port = 7400 + 250 * domain_id;
   const std::set<std::string> kept(keep.begin(), keep.end());
@@ -266,8 +268,13 @@ std::vector<std::string> remove_orphan_dds_shm(const std::vector<std::string>& k
       candidates.insert(candidates.end(), files.begin(), files.end());
     }
   }
+  const auto now = std::filesystem::file_time_type::clock::now();
   for (const auto& n : others) {
-    if (in_use.count(n) == 0) {
+    std::error_code age_ec;
+    const auto written = std::filesystem::last_write_time(std::filesystem::path(dir) / n, age_ec);
+    const bool old_enough = others_min_age_s <= 0.0 ||
+                            (!age_ec && std::chrono::duration<double>(now - written).count() >= others_min_age_s);
+    if (in_use.count(n) == 0 && old_enough) {
       candidates.push_back(n);
     }
   }
@@ -282,8 +289,8 @@ std::vector<std::string> remove_orphan_dds_shm(const std::vector<std::string>& k
   return removed;
 }
 
-std::vector<std::string> remove_dead_dds_ports(int domain_id, const std::string& dir) {
-  return remove_orphan_dds_shm({}, domain_id, dir, true);
+std::vector<std::string> remove_dead_dds_shm(int domain_id, const std::string& dir) {
+  return remove_orphan_dds_shm({}, domain_id, dir, false, kOrphanSegmentAgeS);
 }
 
 }  // namespace lunar::bench

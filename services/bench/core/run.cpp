@@ -210,7 +210,13 @@ class Supervisor {
     if (sv.dds && !setup_.security_dir.empty()) {
       argv.insert(argv.end(), {"--secure", setup_.security_dir});
     }
-    return argv;
+    if (sv.dds && !setup_.hosts.dds_profile.empty()) {
+      argv.insert(argv.end(), {"--dds-profile", setup_.hosts.dds_profile});
+    }
+    // On another host: the command that runs it there ([ip, netns, exec, NS], [ssh, HOST]) first.
+    std::vector<std::string> prefix = setup_.hosts.prefix_of(sv.name);
+    prefix.insert(prefix.end(), argv.begin(), argv.end());
+    return prefix;
   }
 
   /// Starts every service as its own process; false with error when one cannot start. What an
@@ -781,6 +787,8 @@ RunSummary begin_summary(const RunOptions& opts, const Scenario& sc) {
   RunSummary s;
   s.scenario = sc.name;
   s.scenario_file = opts.scenario_file;
+  s.secure = opts.secure;
+  s.hosts_file = opts.hosts_file;
   s.out_dir = opts.out_dir.empty() ? "out/" + sc.name : opts.out_dir;
   std::error_code ec;
   fs::create_directories(fs::path(s.out_dir) / "logs", ec);

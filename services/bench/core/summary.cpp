@@ -57,6 +57,8 @@ nlohmann::json to_json(const RunSummary& s) {
                               {"pid", p.pid},
                               {"exit_code", p.exit_code ? nlohmann::json(*p.exit_code) : nlohmann::json(nullptr)}});
   }
+  j["secure"] = s.secure;
+  j["hosts"] = s.hosts_file.empty() ? nlohmann::json(nullptr) : nlohmann::json(s.hosts_file);
   j["sim_time_s"] = s.sim_time_s;
   j["wall_time_s"] = s.wall_time_s;
   j["run_wall_time_s"] = s.run_wall_time_s;

@@ -100,8 +100,9 @@ Touchdown from_msg(const msg::TouchdownReport& m) {
 /// deletes them all (the participant last), after which sends are refused and polls find nothing.
 class DdsTransport final : public BenchTransport {
  public:
-  DdsTransport(int domain_id, const std::string& profiles, const std::string& security_dir)
-      : shutdown_(&waker_), bus_(std::make_unique<Bus>(domain_id, profiles, security_dir, waker_)) {}
+  /// profile: the bench's participant profile (lunar_bench_participant, or the hosts file's).
+  DdsTransport(int domain_id, const std::string& profiles, const std::string& profile, const std::string& security_dir)
+      : shutdown_(&waker_), bus_(std::make_unique<Bus>(domain_id, profiles, profile, security_dir, waker_)) {}
 
   bool send_handover(const guidance::Handover& h, std::uint64_t run_id) override {
     if (!bus_) {
@@ -188,8 +189,9 @@ class DdsTransport final : public BenchTransport {
  private:
   /// Every DDS entity of the bench, declared in creation order (deleted in reverse).
   struct Bus {
-    Bus(int domain_id, const std::string& profiles, const std::string& security_dir, dds::Waker& waker)
-        : participant({domain_id, profiles, "lunar_bench_participant", "bench", -1, security_dir}),
+    Bus(int domain_id, const std::string& profiles, const std::string& profile, const std::string& security_dir,
+        dds::Waker& waker)
+        : participant({domain_id, profiles, profile, "bench", -1, security_dir}),
           control_w(participant, "lunar_control_writer", &waker),
           handover_w(participant, "lunar_control_writer", &waker),
           heartbeat_r(participant, "lunar_heartbeat_reader", &waker),
@@ -225,12 +227,9 @@ class DdsTransport final : public BenchTransport {
 
 }  // namespace
 
-/// The folder of DDS Security's files for --secure: --security-dir when given, else OUT/security,
-/// made by deploy/security/make-security.sh unless every file is there. Throws ConfigError
-/// naming the file that is missing, or the script's failure and its log.
 namespace fs = std::filesystem;
 
-static std::string prepare_security(const RunOptions& opts, const std::string& out_dir, ProcessLauncher& launcher) {
+std::string prepare_security(const std::string& given_dir, const std::string& out_dir, ProcessLauncher& launcher) {
   const std::vector<std::string> ids = {"bench", "monitor", "plant", "imu", "guidance", "can-bridge"};
   const auto complete = [&](const std::string& dir) {
     for (const auto& id : ids) {
@@ -242,13 +241,12 @@ static std::string prepare_security(const RunOptions& opts, const std::string& o
     }
     return std::string();
   };
-  if (!opts.security_dir.empty()) {
-    if (const std::string missing = complete(opts.security_dir); !missing.empty()) {
-      throw ConfigError("--security-dir " + opts.security_dir + ": " + missing +
-                        ": cannot read the file (deploy/security/make-security.sh " + opts.security_dir +
-                        " makes them)");
+  if (!given_dir.empty()) {
+    if (const std::string missing = complete(given_dir); !missing.empty()) {
+      throw ConfigError("--security-dir " + given_dir + ": " + missing +
+                        ": cannot read the file (deploy/security/make-security.sh " + given_dir + " makes them)");
     }
-    return fs::absolute(opts.security_dir).string();
+    return fs::absolute(given_dir).string();
   }
   const std::string dir = fs::absolute(fs::path(out_dir) / "security").string();
   if (complete(dir).empty()) {
@@ -256,6 +254,8 @@ static std::string prepare_security(const RunOptions& opts, const std::string& o
     return dir;
   }
   const std::string script = dds::security_script();
+  std::error_code ec;
+  fs::create_directories(fs::path(out_dir) / "logs", ec);
   const std::string log = (fs::path(out_dir) / "logs" / "security.log").string();
   std::string error;
   const pid_t pid = spawn_process({"/bin/bash", script, dir}, log, SpawnOptions{true, false}, error);
@@ -287,11 +287,15 @@ int run_bench(const RunOptions& opts, ProcessLauncher& launcher) {
   const Scenario sc = load_scenario(opts.scenario_file);
   load_flight_for(sc);  // refused at start (exit 2) when it contradicts the scenario
   check_service_faults(opts, sc);
+  const HostsConfig hosts = opts.hosts_file.empty() ? HostsConfig{} : load_hosts(opts.hosts_file);
   RunSummary s = begin_summary(opts, sc);
   SteadyClock clock;
   if (opts.inprocess) {
     if (opts.secure) {
       throw ConfigError("--secure: secures the DDS participants of the multi-process bench; --inprocess has none");
+    }
+    if (!opts.hosts_file.empty()) {
+      throw ConfigError("--hosts: places the processes of the multi-process bench; --inprocess has none");
     }
     return run_inprocess_mode(opts, sc, s, clock);
   }
@@ -301,15 +305,23 @@ int run_bench(const RunOptions& opts, ProcessLauncher& launcher) {
   setup.run_id = (static_cast<std::uint64_t>(::getpid()) << 32) ^
                  static_cast<std::uint64_t>(std::chrono::system_clock::now().time_since_epoch().count());
   // Dead ports of this domain left by an earlier run would mislead this run's participants
-  // (remove_dead_dds_ports): gone before the first of them, the bench's own, exists.
-  for (const auto& n : remove_dead_dds_ports(setup.domain_id, setup.shm_dir)) {
-    spdlog::info("removed shared memory {}/{} of a dead port of domain {}", setup.shm_dir, n, setup.domain_id);
+  // (remove_dead_dds_shm): gone before the first of them, the bench's own, exists; and so do the
+  // segments an earlier crash left, which no process would ever remove.
+  for (const auto& n : remove_dead_dds_shm(setup.domain_id, setup.shm_dir)) {
+    if (dds_shm_port(n)) {
+      spdlog::info("removed shared memory {}/{} of a dead port of domain {}", setup.shm_dir, n, setup.domain_id);
+    } else {
+      spdlog::info("removed shared memory {}/{} that no process has used for a minute (a crash's)", setup.shm_dir, n);
+    }
   }
   if (opts.secure) {
-    setup.security_dir = prepare_security(opts, s.out_dir, launcher);
+    setup.security_dir = prepare_security(opts.security_dir, s.out_dir, launcher);
   }
+  setup.hosts = hosts;
   setup.shm_before = list_dds_shm(setup.shm_dir);  // before the bench's own participant
-  DdsTransport transport(setup.domain_id, setup.profiles_file, setup.security_dir);
+  DdsTransport transport(setup.domain_id, setup.profiles_file,
+                         setup.hosts.dds_profile.empty() ? "lunar_bench_participant" : setup.hosts.dds_profile,
+                         setup.security_dir);
   return run_supervised(opts, sc, setup, launcher, transport, clock, s);
 }
 

@@ -31,6 +31,7 @@
 #include "lunar/common/errors.hpp"
 #include "lunar/common/scenario.hpp"
 #include "lunar/common/segment_files.hpp"
+#include "node/bench_node.hpp"
 
 namespace lunar::bench {
 namespace {
@@ -409,6 +410,9 @@ std::vector<std::string> bench_argv(const std::string& bench, const fs::path& d,
     if (!opts.profiles_file.empty()) {
       argv.insert(argv.end(), {"--profiles", opts.profiles_file});
     }
+    if (opts.secure) {  // the campaign's folder, made or checked once before the first run
+      argv.insert(argv.end(), {"--secure", "--security-dir", opts.security_dir});
+    }
   }
   if (c.run_timeout_s > 0) {
     argv.insert(argv.end(), {"--timeout-s", std::to_string(c.run_timeout_s)});
@@ -668,7 +672,8 @@ bool fly_on_slurm(const Campaign& c, const std::vector<RunPlan>& plans, const st
 
 }  // namespace
 
-int run_campaign(const CampaignOptions& opts) {
+int run_campaign(const CampaignOptions& given) {
+  CampaignOptions opts = given;  // with --secure's folder resolved
   Campaign c;
   std::vector<RunPlan> plans;  // planned once, by the validation
   try {
@@ -742,6 +747,15 @@ int run_campaign(const CampaignOptions& opts) {
     std::cout << "campaign " << c.name << ": " << plans.size() << " runs planned and checked in " << out.string()
               << "\n";
     return kExitOk;
+  }
+  if (opts.secure) {
+    try {
+      PosixLauncher launcher;
+      opts.security_dir = prepare_security(opts.security_dir, out.string(), launcher);
+    } catch (const ConfigError& e) {
+      std::cerr << "lunar-bench campaign: " << e.what() << "\n";
+      return kExitBadInput;
+    }
   }
   const std::string bench = (fs::path(opts.bin_dir) / "lunar-bench").string();
 
@@ -949,6 +963,9 @@ int run_campaign(const CampaignOptions& opts) {
                                        (m / "run.json").string()};
       if (!opts.profiles_file.empty()) {
         argv.insert(argv.end(), {"--profiles", opts.profiles_file});
+      }
+      if (opts.secure) {
+        argv.insert(argv.end(), {"--secure", "--security-dir", opts.security_dir});
       }
       const Scenario sc = load_scenario((d / "scenario.yaml").string());
       Job j;

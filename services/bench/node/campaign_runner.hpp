@@ -20,6 +20,11 @@ struct CampaignOptions {
   int refly = 3;
   int domain_base = 120;  ///< job slot k flies on domain domain_base + k
   std::string profiles_file;
+  /// DDS Security for every multi-process flight (--secure): one set of CAs, certificates and
+  /// signed documents for the whole campaign, security_dir's or (when "") made in OUT/security;
+  /// each run is `lunar-bench run --secure --security-dir` that folder.
+  bool secure = false;
+  std::string security_dir;
   std::string bin_dir;  ///< where lunar-bench is (default: this executable's folder)
   bool progress = true;
   /// Only plan the runs, write their folders and check every scenario and flight configuration.

@@ -49,8 +49,9 @@ int run_guidance_node(const dds::ServiceOptions& opts) {
 
   dds::Waker waker;
   dds::ShutdownSignal shutdown(&waker);
-  dds::Participant participant({dds::resolve_domain_id(opts.domain_id), opts.profiles_file, "lunar_participant",
-                                "guidance", -1, opts.security_dir});
+  dds::Participant participant({dds::resolve_domain_id(opts.domain_id), opts.profiles_file,
+                                dds::participant_profile(opts, "lunar_participant"), "guidance", -1,
+                                opts.security_dir});
   const std::string wprof = opts.realtime ? "lunar_realtime_writer" : "lunar_lockstep_writer";
   const std::string rprof = opts.realtime ? "lunar_realtime_reader" : "lunar_lockstep_reader";
   dds::Reader<msg::ImuSample> imu_r(participant, rprof, &waker);

@@ -295,8 +295,9 @@ int run_monitor_node(const dds::ServiceOptions& opts) {
   LiveTap tap;
   dds::Waker waker;
   dds::ShutdownSignal shutdown(&waker);
-  dds::Participant participant({dds::resolve_domain_id(opts.domain_id), opts.profiles_file, "lunar_monitor_participant",
-                                "monitor", opts.segment > 0 ? dds::kRestartParticipantIdBase + opts.segment : -1,
+  dds::Participant participant({dds::resolve_domain_id(opts.domain_id), opts.profiles_file,
+                                dds::participant_profile(opts, "lunar_monitor_participant"), "monitor",
+                                opts.segment > 0 ? dds::kRestartParticipantIdBase + opts.segment : -1,
                                 opts.security_dir});
   // Reliable in both modes: in real time the writers are reliable (KEEP_LAST) for the recorder's
   // sake while the control loop reads best effort (deploy/profiles/lunar.xml).

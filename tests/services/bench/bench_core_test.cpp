@@ -2,6 +2,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -42,6 +43,12 @@ TEST(SummaryTest, JsonHasTheStableSchema) {
   EXPECT_DOUBLE_EQ(j["real_time_factor"].get<double>(), 5.0);
   EXPECT_EQ(j["processes"][0]["pid"], 42);
   EXPECT_TRUE(j["processes"][1]["exit_code"].is_null());
+  EXPECT_EQ(j["secure"], false);
+  EXPECT_TRUE(j["hosts"].is_null());
+  s.secure = true;
+  s.hosts_file = "deploy/hosts/netns-example.yaml";
+  EXPECT_EQ(to_json(s)["secure"], true);
+  EXPECT_EQ(to_json(s)["hosts"], "deploy/hosts/netns-example.yaml");
   for (const char* key :
        {"vertical_speed_mps", "horizontal_speed_mps", "tilt_deg", "miss_distance_m", "downrange_error_m",
         "crossrange_error_m", "propellant_used_kg", "propellant_left_kg", "time_s"}) {
@@ -141,10 +148,25 @@ TEST(LauncherTest, OrphanSharedMemoryAndDeadPortsAreRemovedButNotWhatIsInUseWasT
   ASSERT_TRUE(busy.is_open());
   std::ifstream live_port(dir / "fastrtps_port8169");
   ASSERT_TRUE(live_port.is_open());
-  // Before a run: the dead ports only, whenever they were left.
-  EXPECT_EQ(remove_dead_dds_ports(3, dir.string()),
+  // Before a run: the dead ports, whenever they were left, and no segment younger than a minute
+  // (one a participant of a bench beside this one is making).
+  EXPECT_EQ(remove_dead_dds_shm(3, dir.string()),
             (std::vector<std::string>{"fastrtps_port8161", "fastrtps_port8161_el", "fastrtps_port8165",
                                       "sem.fastrtps_port8161_mutex", "sem.fastrtps_port8167_mutex"}));
+  EXPECT_TRUE(std::filesystem::exists(dir / "fastrtps_orphan"));
+  // An earlier crash's segment (of any domain: segments have no port) unchanged for over a
+  // minute goes at start; one as old but held open stays, and so does a file not Fast DDS's.
+  const auto two_minutes_ago = std::filesystem::file_time_type::clock::now() - std::chrono::minutes(2);
+  touch("fastrtps_crashed");
+  touch("fast_datasharing_crashed");
+  touch("unrelated_old");
+  for (const char* n : {"fastrtps_crashed", "fast_datasharing_crashed", "fastrtps_busy", "unrelated_old"}) {
+    std::filesystem::last_write_time(dir / n, two_minutes_ago);
+  }
+  EXPECT_EQ(remove_dead_dds_shm(3, dir.string()),
+            (std::vector<std::string>{"fast_datasharing_crashed", "fastrtps_crashed"}));
+  EXPECT_TRUE(std::filesystem::exists(dir / "fastrtps_busy"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "unrelated_old"));
   EXPECT_TRUE(std::filesystem::exists(dir / "fastrtps_orphan"));
   touch("fastrtps_port8161");
   touch("fastrtps_port8161_el");

@@ -14,6 +14,7 @@
 
 #include "lunar/bench/clock.hpp"
 #include "lunar/bench/flight.hpp"
+#include "lunar/bench/hosts.hpp"
 #include "lunar/bench/launcher.hpp"
 #include "lunar/bench/run.hpp"
 #include "lunar/bench/transport.hpp"
@@ -164,6 +165,21 @@ struct FakeBench {
         transport.heartbeat(n, state);
       }
     });
+  }
+  /// From 0.6 s, every 250 ms for n beats, each service not `silent(name, t)` reports running at
+  /// sim time t (its heartbeat schedule).
+  template <class Silent>
+  void heartbeat_every_250ms(int n, Silent silent) {
+    for (int k = 0; k < n; ++k) {
+      const double t = 0.6 + 0.25 * k;
+      transport.at(t, [this, t, silent] {
+        for (const auto& name : kServices) {
+          if (!silent(name, t)) {
+            transport.heartbeat(name, ServiceState::kRunning, "", 0, static_cast<std::int64_t>(t * 1e9));
+          }
+        }
+      });
+    }
   }
   /// On STOP, every service still running (a restarted one too) exits with 0 after 0.3 s, the
   /// plant's final heartbeat first (steps, sim time of the end).
@@ -563,17 +579,8 @@ TEST(BenchRunTest, AServiceWhoseHeartbeatsStopIsNamedAsStalled) {
   FakeBench b("stalled");
   b.opts.heartbeat_timeout_s = 5.0;
   b.all_report(0.5, ServiceState::kReady);
-  for (int k = 0; k < 200; ++k) {
-    const double t = 0.6 + 0.25 * k;
-    b.transport.at(t, [&b, t] {
-      for (const auto& n : kServices) {
-        const bool silent = (n == "imu" && t > 2.0) || (n == "plant" && t > 2.5);
-        if (!silent) {
-          b.transport.heartbeat(n, ServiceState::kRunning, "", 0, static_cast<std::int64_t>(t * 1e9));
-        }
-      }
-    });
-  }
+  b.heartbeat_every_250ms(
+      200, [](const std::string& n, double t) { return (n == "imu" && t > 2.0) || (n == "plant" && t > 2.5); });
   b.services_exit_on_stop();
 
   const int rc = b.run();
@@ -594,16 +601,7 @@ TEST(BenchRunTest, AStoppedServiceIsNamedStalledEvenAfterTheBenchWasHeldBehindIt
   FakeBench b("stopped");
   b.opts.heartbeat_timeout_s = 5.0;
   b.all_report(0.5, ServiceState::kReady);
-  for (int k = 0; k < 100; ++k) {
-    const double t = 0.6 + 0.25 * k;
-    b.transport.at(t, [&b, t] {
-      for (const auto& n : kServices) {
-        if (n != "guidance" || t < 2.0) {
-          b.transport.heartbeat(n, ServiceState::kRunning, "", 0, static_cast<std::int64_t>(t * 1e9));
-        }
-      }
-    });
-  }
+  b.heartbeat_every_250ms(100, [](const std::string& n, double t) { return n == "guidance" && t >= 2.0; });
   b.transport.at(2.0, [&b] { b.launcher.stop(kGuidance); });
   b.transport.at(3.0, [&b] { b.clock.advance(10.0); });
   b.transport.at(17.0, [&b] {
@@ -629,16 +627,7 @@ TEST(BenchRunTest, AStallSeenWithTheFailureItCausedIsNamedFirst) {
   FakeBench b("stall_first");
   b.opts.heartbeat_timeout_s = 5.0;
   b.all_report(0.5, ServiceState::kReady);
-  for (int k = 0; k < 100; ++k) {
-    const double t = 0.6 + 0.25 * k;
-    b.transport.at(t, [&b, t] {
-      for (const auto& n : kServices) {
-        if (n != "guidance" || t < 2.0) {
-          b.transport.heartbeat(n, ServiceState::kRunning, "", 0, static_cast<std::int64_t>(t * 1e9));
-        }
-      }
-    });
-  }
+  b.heartbeat_every_250ms(100, [](const std::string& n, double t) { return n == "guidance" && t >= 2.0; });
   b.transport.at(6.9, [&b] {
     b.transport.heartbeat("plant", ServiceState::kFailed,
                           "lockstep stalled: no ThrustCommand from the flight computer");
@@ -740,6 +729,78 @@ TEST(BenchRunTest, DigestGapsFailALockstepRunButNotARealTimeOne) {
   EXPECT_EQ(lockstep.transport.sent.back().second.sim_time_ns, 19'005'000'000LL);
   ASSERT_EQ(realtime.transport.sent.back().second.command, ControlCommand::kStop);
   EXPECT_EQ(realtime.transport.sent.back().second.sim_time_ns, 0);
+}
+
+// GIVEN the shipped hosts example (plant and sensor emulator on the lander, reached through
+// `ip netns exec`; the flight computer and the monitor on the bench's own host) WHEN the bench
+// runs THEN each lander service's command line is the host's prefix and then its own, every DDS
+// service is given the hosts' participant profile, and the ground's run without a prefix.
+TEST(BenchRunTest, AHostsFilePlacesEachServiceAndGivesAllTheHostsProfile) {
+  FakeBench b("hosts");
+  b.setup.hosts = load_hosts(std::string(LUNAR_SOURCE_DIR) + "/deploy/hosts/netns-example.yaml");
+  b.all_report(1.0, ServiceState::kReady);
+  b.lands_at(1.5);
+  b.services_exit_on_stop();
+
+  EXPECT_EQ(b.run(), kExitOk);
+
+  ASSERT_EQ(b.launcher.spawned.size(), 4u);
+  const std::vector<std::string> prefix = {"ip", "netns", "exec", "lunar-lander"};
+  for (std::size_t i = 0; i < kServices.size(); ++i) {
+    const auto& argv = b.launcher.spawned[i];
+    const bool lander = kServices[i] == "plant" || kServices[i] == "imu";
+    const std::size_t own = lander ? prefix.size() : 0;
+    ASSERT_GT(argv.size(), own + 2);
+    EXPECT_EQ(std::vector<std::string>(argv.begin(), argv.begin() + static_cast<std::ptrdiff_t>(own)),
+              lander ? prefix : std::vector<std::string>{})
+        << kServices[i];
+    EXPECT_EQ(argv[own], "/opt/lunar/bin/lunar-" + kServices[i]);
+    EXPECT_EQ(std::vector<std::string>(argv.end() - 2, argv.end()),
+              (std::vector<std::string>{"--dds-profile", "lunar_hosts_participant"}))
+        << kServices[i];
+  }
+}
+
+TEST(HostsTest, TheExampleParsesAndEachErrorNamesTheFieldAndTheBound) {
+  const HostsConfig c = load_hosts(std::string(LUNAR_SOURCE_DIR) + "/deploy/hosts/netns-example.yaml");
+  EXPECT_EQ(c.dds_profile, "lunar_hosts_participant");
+  EXPECT_EQ(c.prefix_of("plant"), (std::vector<std::string>{"ip", "netns", "exec", "lunar-lander"}));
+  EXPECT_EQ(c.prefix_of("imu"), c.prefix_of("plant"));
+  EXPECT_TRUE(c.prefix_of("guidance").empty());    // on ground: run []
+  EXPECT_TRUE(c.prefix_of("can-bridge").empty());  // not named: the bench's host
+
+  const auto error_of = [](const std::string& text) {
+    try {
+      parse_hosts(text, "h.yaml");
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string("<no error>");
+  };
+  const std::string ok_hosts = "hosts: {a: {run: [ssh, a-pc]}, b: {run: []}}\n";
+  EXPECT_EQ(error_of(ok_hosts),
+            "h.yaml: dds_profile = <none>: must name the participant profile of the hosts "
+            "(deploy/profiles/lunar.xml: lunar_hosts_participant)");
+  EXPECT_EQ(error_of("dds_profile: p\n"),
+            "h.yaml: hosts = <none>: must be a mapping of host names to {run: [command prefix]}");
+  EXPECT_EQ(error_of("dds_profile: p\n" + ok_hosts + "services: {plnt: a}\n"),
+            "h.yaml: services.plnt = a: unknown service (monitor, plant, imu, guidance, can-bridge)");
+  EXPECT_EQ(error_of("dds_profile: p\n" + ok_hosts + "services: {plant: c}\n"),
+            "h.yaml: services.plant = c: must be one of the hosts");
+  EXPECT_EQ(error_of("dds_profile: p\nhosts: {a: {run: ssh a}}\n"),
+            "h.yaml: hosts.a.run = ssh a: must be a list: the command prefix that runs a command on the host ([] on "
+            "the bench's own)");
+  EXPECT_EQ(error_of("dds_profile: p\nhosts: {a: {run: [ssh, '']}}\n"),
+            "h.yaml: hosts.a.run = \"\": every word must be a non-empty string");
+  EXPECT_EQ(error_of("dds_profile: p\nhosts: {a: {run: [], address: 10.0.0.1}}\n"),
+            "h.yaml: hosts.a.address = 10.0.0.1: unknown field");
+  EXPECT_EQ(error_of("dds_profile: p\nhosts: {'../x': {run: []}}\n"),
+            "h.yaml: hosts.../x = ../x: a host's name: letters, digits, '_', '.', '-', at most 64 characters");
+  EXPECT_EQ(error_of("dds_profile: p\n" + ok_hosts + "extra: 1\n"), "h.yaml: extra = 1: unknown field");
+  EXPECT_EQ(error_of("dds_profile: p\nhosts: {a: }\n"),
+            "h.yaml: hosts.a.run = <none>: must be a list: the command prefix that runs a command on the host ([] on "
+            "the bench's own)");
+  EXPECT_THROW(load_hosts("/nonexistent/hosts.yaml"), ConfigError);
 }
 
 TEST(BenchRunTest, StopAllOnTheFakeClockKillsWhatIgnoresSigtermAfterTheGrace) {

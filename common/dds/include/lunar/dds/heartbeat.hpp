@@ -49,7 +49,15 @@ struct ServiceOptions {
   int segment = 0;
   /// DDS Security from this folder (deploy/security/make-security.sh); "": none.
   std::string security_dir;
+  /// The participant profile in profiles_file (--dds-profile; "": the service's own, e.g.
+  /// lunar_participant): lunar_hosts_participant on a bench spread over hosts.
+  std::string participant_profile;
 };
+
+/// opts.participant_profile, or own when none was given.
+inline std::string participant_profile(const ServiceOptions& opts, const std::string& own) {
+  return opts.participant_profile.empty() ? own : opts.participant_profile;
+}
 
 /// Parses the services' common options (exits 2 with one line on bad options, 0 on --help).
 /// "guidance" takes --flight FILE and no --scenario; every other process --scenario FILE.

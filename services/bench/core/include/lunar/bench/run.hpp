@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "lunar/bench/clock.hpp"
+#include "lunar/bench/hosts.hpp"
 #include "lunar/bench/launcher.hpp"
 #include "lunar/bench/summary.hpp"
 #include "lunar/bench/transport.hpp"
@@ -51,6 +52,9 @@ struct RunOptions {
   /// ("") with OUT/security made by deploy/security/make-security.sh when it is not complete.
   bool secure = false;
   std::string security_dir;
+  /// A bench spread over hosts (--hosts FILE, deploy/hosts/): where each service runs and the
+  /// participant profile of them all; "": every service on the bench's host, its own profile.
+  std::string hosts_file;
 };
 
 /// The CAN interface of RunOptions::guidance ("can:IFACE"), "" for "dds". Throws ConfigError
@@ -68,6 +72,9 @@ struct BenchSetup {
   std::vector<std::string> shm_before;
   /// DDS Security's folder every DDS service is given (--secure DIR); "": none.
   std::string security_dir;
+  /// --hosts: each service's command prefix and the participant profile of every participant
+  /// (empty dds_profile: none, each its own).
+  HostsConfig hosts;
 };
 
 /// Stop of the services after STOP: how long the run waits for them to exit on their own [s]

@@ -51,6 +51,8 @@ struct RunSummary {
   std::string scenario_file;
   std::string mode;  ///< "lockstep", "realtime" or "inprocess"
   int domain_id = 0;
+  bool secure = false;     ///< every participant under DDS Security (--secure)
+  std::string hosts_file;  ///< --hosts: the services spread over hosts ("": all on the bench's)
   std::vector<ProcessRecord> processes;
   double sim_time_s = 0.0;
   double wall_time_s = 0.0;      ///< the whole run: start-up, discovery, run, shut-down
