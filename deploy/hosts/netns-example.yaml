@@ -5,9 +5,10 @@
 # 10.77.0.2, the addresses of deploy/profiles/lunar.xml's lunar_hosts_participant); the bench
 # runs in lunar-ground:
 #   ip netns exec lunar-ground lunar-bench run SCENARIO --hosts deploy/hosts/netns-example.yaml
-# On real machines a host's run is how a command is started there, for example
-# [ssh, -tt, lander-pc] (the command must be exec'd, so that the pid the bench watches and stops
-# is the service's), with the binaries, the scenario and the profiles at the same paths.
+# A host's run must exec the command in place (ip netns exec, nsenter), so that the pid the bench
+# watches and stops is the service's and its output files are where the bench reads them; ssh
+# is neither, so separate machines need a remote launcher (not built yet). The DDS side is
+# ready for them: put their addresses in lunar_hosts_participant.
 
 # The participant profile (in --profiles) of every participant of the run, the bench's too.
 dds_profile: lunar_hosts_participant

@@ -59,10 +59,11 @@
            the hosts' own addresses. Every host's address is in the white list: Fast DDS keeps
            those that are a local interface's (each host binds its own; one profile serves all),
            and not 127.0.0.1 (a peer's locator on loopback would point at the receiver's own
-           host). No shared memory: processes on one machine in two network namespaces would
-           otherwise meet through /dev/shm instead of the wire between them. The addresses are
-           those of integration.hosts' two network namespaces, lander 10.77.0.1 and ground
-           10.77.0.2 (tests/integration/hosts_test.sh): put your hosts' here and in
+           host). No shared-memory transport: processes on one machine in two network namespaces
+           would otherwise meet through /dev/shm instead of the wire between them
+           (integration.hosts checks that every command and IMU sample crossed the veth). The
+           addresses are those of integration.hosts' two network namespaces, lander 10.77.0.1
+           and ground 10.77.0.2 (tests/integration/hosts_test.sh): put your hosts' here and in
            lunar_hosts_participant's initial peers. -->
       <transport_descriptor>
         <transport_id>lunar_udp_hosts</transport_id>

@@ -155,6 +155,7 @@ int ping(const Options& o, const std::string& self) {
   args.push_back(nullptr);
   const pid_t child = fork();
   if (child == 0) {
+    dup2(STDERR_FILENO, STDOUT_FILENO);  // the ping's stdout is the JSON: nothing of the pong in it
     execvp(args[0], args.data());
     _exit(127);
   }

@@ -11,6 +11,7 @@
 #   tests/bench/bench_hosts.sh BIN_DIR [SCENARIO] [ROUNDS] [WORK]
 #   (BIN_DIR: the release build's bin, with bench_dds_pingpong and the services)
 set -euo pipefail
+[ $# -ge 1 ] || { echo "usage: tests/bench/bench_hosts.sh BIN_DIR [SCENARIO] [ROUNDS] [WORK]" >&2; exit 2; }
 BIN=$(cd "$1" && pwd)
 SRC=$(cd "$(dirname "$0")/../.." && pwd)
 SC=${2:-$SRC/deploy/scenarios/nominal.yaml}
@@ -21,11 +22,18 @@ WORK=${4:-/tmp/lunar-bench-hosts}
 rm -rf "$WORK" && mkdir -p "$WORK"
 NS_L="lunar-lander-b$$"
 NS_G="lunar-ground-b$$"
+# Domains outside the integration tests' (20-169) and the campaigns' (120 and up, by default).
+D_RUN=230
+D_PP=231
 cleanup() {
-  ip netns del "$NS_L" 2> /dev/null || true
-  ip netns del "$NS_G" 2> /dev/null || true
+  local ns p
+  for ns in "$NS_L" "$NS_G"; do  # what still runs in a namespace, by pid, then the namespace
+    for p in $(ip netns pids "$ns" 2> /dev/null); do kill -KILL "$p" 2> /dev/null || true; done
+    ip netns del "$ns" 2> /dev/null || true
+  done
 }
 trap cleanup EXIT
+trap 'exit 130' INT TERM
 ip netns add "$NS_L"
 ip netns add "$NS_G"
 ip link add "lnr-bl$$" netns "$NS_L" type veth peer name "lnr-bg$$" netns "$NS_G"
@@ -44,7 +52,7 @@ sed -e "s/lunar-lander\\]/$NS_L]/" "$SRC/deploy/hosts/netns-example.yaml" > "$WO
 pingpong() {
   local name=$1
   shift
-  timeout 300 "$@" --count 20000 --warmup 500 > "$WORK/$name-$round.json"
+  timeout --foreground 300 "$@" --count 20000 --warmup 500 > "$WORK/$name-$round.json"
 }
 # fly CASE PREFIX [ARGS...]: one lockstep run of SCENARIO (the bench started through PREFIX, a
 # string of words, "" for none), its summary in WORK/CASE-ROUND.json
@@ -53,17 +61,17 @@ fly() {
   local -a prefix
   read -r -a prefix <<< "$2"
   shift 2
-  timeout 900 "${prefix[@]}" "$BIN/lunar-bench" run "$SC" --lockstep --quiet --no-live --domain 77 \
+  timeout --foreground 900 "${prefix[@]}" "$BIN/lunar-bench" run "$SC" --lockstep --quiet --no-live --domain "$D_RUN" \
     --out "$WORK/$name-$round" --json "$WORK/$name-$round.json" "$@" > "$WORK/$name-$round.log" 2>&1 || rc=$?
   [ "$rc" -le 1 ] || { echo "bench_hosts.sh: $name round $round exited $rc" >&2; tail -5 "$WORK/$name-$round.log" >&2; exit 3; }
 }
 PP=$BIN/bench_dds_pingpong
 HOSTS=(--participant-profile lunar_hosts_participant --pong-run ip netns exec "$NS_L")
 for round in $(seq "$ROUNDS"); do
-  pingpong pp-loopback "$PP" --domain 78
-  pingpong pp-loopback-secure "$PP" --domain 78 --secure "$WORK/security"
-  pingpong pp-pair ip netns exec "$NS_G" "$PP" --domain 78 "${HOSTS[@]}"
-  pingpong pp-pair-secure ip netns exec "$NS_G" "$PP" --domain 78 --secure "$WORK/security" "${HOSTS[@]}"
+  pingpong pp-loopback "$PP" --domain "$D_PP"
+  pingpong pp-loopback-secure "$PP" --domain "$D_PP" --secure "$WORK/security"
+  pingpong pp-pair ip netns exec "$NS_G" "$PP" --domain "$D_PP" "${HOSTS[@]}"
+  pingpong pp-pair-secure ip netns exec "$NS_G" "$PP" --domain "$D_PP" --secure "$WORK/security" "${HOSTS[@]}"
   fly run-loopback ""
   fly run-loopback-secure "" --secure --security-dir "$WORK/security"
   fly run-pair "ip netns exec $NS_G" --hosts "$WORK/hosts.yaml"

@@ -127,7 +127,7 @@ for f in "fastrtps_port$stale" "sem.fastrtps_port${stale}_mutex" "sem.fastrtps_p
   grep -q "removed shared memory /dev/shm/$f of a dead port of domain $D5" "$WORK/int.stdout" ||
     fail "SIGINT run: the dead port file $f was not removed before the run"
 done
-grep -q "removed shared memory /dev/shm/$crashed that no process has used for a minute" "$WORK/int.stdout" ||
+grep -q "removed shared memory /dev/shm/$crashed made over a minute ago that no process uses" "$WORK/int.stdout" ||
   fail "SIGINT run: the crashed run's segment $crashed was not removed before the run"
 [ ! -e "/dev/shm/$crashed" ] || fail "SIGINT run: $crashed is still there"
 pass "SIGINT: run aborted, every service exited 0, no shared memory left, the dead ports of its domain and a crash's segment removed first"

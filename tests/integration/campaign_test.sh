@@ -110,6 +110,8 @@ rc=0
 [ "$rc" = 0 ] || { cat "$WORK/secure.out"; fail "the secure campaign exited $rc"; }
 [ -s "$WORK/secure/security/governance.p7s" ] && [ -s "$WORK/secure/security/permissions-plant.p7s" ] ||
   fail "the secure campaign made no certificates in OUT/security"
+grep -q "DDS Security: every participant secured with the files of $WORK/secure/security" \
+  "$WORK/secure/runs/0000/bench.log" || fail "the secure campaign's run was not given the campaign's certificates"
 /usr/bin/python3 - "$WORK/smoke/runs/0000/run.json" "$WORK/secure/runs/0000/run.json" <<'PY' || fail "secure run 0000"
 import json, sys
 a, b = (json.load(open(p)) for p in sys.argv[1:3])

@@ -8,7 +8,8 @@
 # - both runs end as the same scenario does on one host's loopback, with the same digest of every
 #   sample (nothing lost or reordered across the wire), no process left;
 # - the RTPS traffic crossed the veth both ways, unicast only, between the two addresses only
-#   (the namespaces have no other interface than lo and the veth: nothing can leave them);
+#   (the namespaces have no other interface than lo and the veth: nothing can leave them), and
+#   the lockstep's critical path with it: every command and every IMU sample of the plain run;
 # - the bench's type names, topic names and sample contents are on the wire in the clear in the
 #   plain run and nowhere in the secure one (endpoint discovery and data encrypted).
 # It prints the real-time factor of the three runs and the veth's own UDP round trip.
@@ -31,11 +32,19 @@ bench=
 capture=
 echo_pid=
 cleanup() {
+  local p _
   [ -n "$echo_pid" ] && kill "$echo_pid" 2> /dev/null || true
-  [ -n "$bench" ] && kill -INT "$bench" 2> /dev/null && sleep 2 && kill -KILL "$bench" 2> /dev/null || true
+  if [ -n "$bench" ] && kill -INT "$bench" 2> /dev/null; then
+    # the bench stops its services (up to 20 s each way, by pid); then what is left is killed
+    for _ in $(seq 600); do kill -0 "$bench" 2> /dev/null || break; sleep 0.1; done
+    kill -KILL "$bench" 2> /dev/null || true
+  fi
   [ -n "$capture" ] && kill "$capture" 2> /dev/null || true
-  ip netns del "$NS_L" 2> /dev/null || true
-  ip netns del "$NS_G" 2> /dev/null || true
+  # every process still in the namespaces, by pid (a namespace lives while one does)
+  for ns in "$NS_L" "$NS_G"; do
+    for p in $(ip netns pids "$ns" 2> /dev/null); do kill -KILL "$p" 2> /dev/null || true; done
+    ip netns del "$ns" 2> /dev/null || true
+  done
 }
 trap cleanup EXIT
 
@@ -186,6 +195,17 @@ ref=$(json "$WORK/loopback.json" "j['digest']")
 
 fly plain
 check_wire plain
+# The lockstep's critical path crossed the wire: every command of the flight computer went from
+# the ground to the plant on the lander (its samples carry the source "guidance"; the plant reads
+# nothing else of guidance's), and every IMU sample from the lander to the ground.
+cmds=$(json "$WORK/plain/digest.json" "j['streams']['lunar/ThrustCommand/guidance']['samples']")
+imus=$(json "$WORK/plain/digest.json" "j['streams']['lunar/ImuSample/imu']['samples']")
+g2l_cmds=$(tcpdump -n -r "$WORK/plain.pcap" -A "src host $ADDR_G and dst host $ADDR_L" 2> /dev/null | grep -c guidance || true)
+l2g_imus=$(tcpdump -n -r "$WORK/plain.pcap" -A "src host $ADDR_L and dst host $ADDR_G" 2> /dev/null | grep -c imu || true)
+echo "plain: $g2l_cmds packets from guidance to the lander for $cmds commands, $l2g_imus with IMU samples for $imus"
+[ "$cmds" -gt 900 ] && [ "$g2l_cmds" -ge "$cmds" ] ||
+  fail "plain: $g2l_cmds packets of the flight computer's crossed to the lander for its $cmds commands"
+[ "$l2g_imus" -ge "$imus" ] || fail "plain: $l2g_imus packets with IMU samples crossed for $imus samples"
 [ "$(json "$WORK/plain.json" "j['digest']")" = "$ref" ] || fail "plain: digest $(json "$WORK/plain.json" "j['digest']") across the pair, $ref on loopback"
 read -r types vehicle topics <<< "$(clear_text plain)"
 echo "plain in the clear: $types packets with a type name, $vehicle with the vehicle's, $topics with a topic's"

@@ -31,7 +31,8 @@ HostsConfig parse_hosts(const std::string& yaml_text, const std::string& file) {
     const YAML::Node hosts = root["hosts"];
     top.mark("hosts");
     if (!hosts || !hosts.IsMap() || hosts.size() == 0) {
-      top.fail("hosts", hosts && hosts.IsScalar() ? hosts.Scalar() : "<none>",
+      top.fail("hosts",
+               !hosts ? "<none>" : (hosts.IsScalar() ? hosts.Scalar() : (hosts.IsSequence() ? "<a list>" : "{}")),
                "must be a mapping of host names to {run: [command prefix]}");
     }
     yaml::Section hosts_section(hosts, file, "hosts");
@@ -39,6 +40,9 @@ HostsConfig parse_hosts(const std::string& yaml_text, const std::string& file) {
       const std::string name = kv.first.as<std::string>();
       if (!yaml::valid_name(name, 64)) {
         top.fail("hosts." + name, name, "a host's name: letters, digits, '_', '.', '-', at most 64 characters");
+      }
+      if (c.run.count(name) > 0) {
+        top.fail("hosts." + name, name, "named twice");
       }
       hosts_section.mark(name);
       const YAML::Node spec = kv.second;  // const: a look-up never turns a null into a mapping
@@ -71,7 +75,14 @@ HostsConfig parse_hosts(const std::string& yaml_text, const std::string& file) {
           top.fail(field, kv.second.IsScalar() ? kv.second.Scalar() : "...",
                    "unknown service (monitor, plant, imu, guidance, can-bridge)");
         }
-        const std::string host = services.text(service, "");
+        if (c.host_of.count(service) > 0) {
+          top.fail(field, kv.second.IsScalar() ? kv.second.Scalar() : "...", "placed twice");
+        }
+        if (!kv.second.IsScalar()) {
+          top.fail(field, "<not a scalar>", "must be the name of one of the hosts");
+        }
+        const std::string host = kv.second.Scalar();
+        services.mark(service);
         if (c.run.count(host) == 0) {
           top.fail(field, host, "must be one of the hosts");
         }

@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -40,7 +41,7 @@ pid_t spawn_process(const std::vector<std::string>& argv, const std::string& log
   }
   args.push_back(nullptr);
   pid_t pid = -1;
-  // spawnp: a hosts file's prefix (ip, ssh) is looked up in PATH; the services' paths are absolute.
+  // spawnp: a hosts file's prefix (ip) is looked up in PATH; the services' paths are absolute.
   const int rc = posix_spawnp(&pid, args[0], &actions, &attr, args.data(), environ);
   posix_spawn_file_actions_destroy(&actions);
   posix_spawnattr_destroy(&attr);
@@ -272,8 +273,12 @@ std::vector<std::string> remove_orphan_dds_shm(const std::vector<std::string>& k
   for (const auto& n : others) {
     std::error_code age_ec;
     const auto written = std::filesystem::last_write_time(std::filesystem::path(dir) / n, age_ec);
+    // At start (an age given): only this user's files (a process of another user, or of another
+    // PID namespace sharing /dev/shm, may be invisible in /proc).
+    struct stat st {};
     const bool old_enough = others_min_age_s <= 0.0 ||
-                            (!age_ec && std::chrono::duration<double>(now - written).count() >= others_min_age_s);
+                            (!age_ec && std::chrono::duration<double>(now - written).count() >= others_min_age_s &&
+                             ::stat((std::filesystem::path(dir) / n).c_str(), &st) == 0 && st.st_uid == ::geteuid());
     if (in_use.count(n) == 0 && old_enough) {
       candidates.push_back(n);
     }

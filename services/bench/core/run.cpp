@@ -213,7 +213,7 @@ class Supervisor {
     if (sv.dds && !setup_.hosts.dds_profile.empty()) {
       argv.insert(argv.end(), {"--dds-profile", setup_.hosts.dds_profile});
     }
-    // On another host: the command that runs it there ([ip, netns, exec, NS], [ssh, HOST]) first.
+    // On another host: the command that runs it there ([ip, netns, exec, NS]) first.
     std::vector<std::string> prefix = setup_.hosts.prefix_of(sv.name);
     prefix.insert(prefix.end(), argv.begin(), argv.end());
     return prefix;
@@ -779,6 +779,22 @@ void check_service_faults(const RunOptions& opts, const Scenario& sc) {
         names += (names.empty() ? "" : ", ") + sv.name;
       }
       throw ConfigError(field + ".service = " + f.service + ": not a service of this run (" + names + ")");
+    }
+  }
+}
+
+void check_hosts(const RunOptions& opts, const HostsConfig& hosts) {
+  const std::vector<Service> services = services_of(opts);
+  for (const auto& [service, host] : hosts.host_of) {
+    if (std::none_of(services.begin(), services.end(), [&](const Service& sv) { return sv.name == service; })) {
+      std::string names;
+      for (const auto& sv : services) {
+        if (sv.dds) {
+          names += (names.empty() ? "" : ", ") + sv.name;
+        }
+      }
+      throw ConfigError(hosts.file + ": services." + service + " = " + host + ": not a service of this run (" + names +
+                        ")");
     }
   }
 }

@@ -246,6 +246,7 @@ std::string prepare_security(const std::string& given_dir, const std::string& ou
       throw ConfigError("--security-dir " + given_dir + ": " + missing +
                         ": cannot read the file (deploy/security/make-security.sh " + given_dir + " makes them)");
     }
+    spdlog::info("DDS Security: every participant secured with the files of {}", fs::absolute(given_dir).string());
     return fs::absolute(given_dir).string();
   }
   const std::string dir = fs::absolute(fs::path(out_dir) / "security").string();
@@ -288,6 +289,7 @@ int run_bench(const RunOptions& opts, ProcessLauncher& launcher) {
   load_flight_for(sc);  // refused at start (exit 2) when it contradicts the scenario
   check_service_faults(opts, sc);
   const HostsConfig hosts = opts.hosts_file.empty() ? HostsConfig{} : load_hosts(opts.hosts_file);
+  check_hosts(opts, hosts);
   RunSummary s = begin_summary(opts, sc);
   SteadyClock clock;
   if (opts.inprocess) {
@@ -311,7 +313,8 @@ int run_bench(const RunOptions& opts, ProcessLauncher& launcher) {
     if (dds_shm_port(n)) {
       spdlog::info("removed shared memory {}/{} of a dead port of domain {}", setup.shm_dir, n, setup.domain_id);
     } else {
-      spdlog::info("removed shared memory {}/{} that no process has used for a minute (a crash's)", setup.shm_dir, n);
+      spdlog::info("removed shared memory {}/{} made over a minute ago that no process uses (a crash's)", setup.shm_dir,
+                   n);
     }
   }
   if (opts.secure) {

@@ -160,14 +160,25 @@ TEST(LauncherTest, OrphanSharedMemoryAndDeadPortsAreRemovedButNotWhatIsInUseWasT
   touch("fastrtps_crashed");
   touch("fast_datasharing_crashed");
   touch("unrelated_old");
-  for (const char* n : {"fastrtps_crashed", "fast_datasharing_crashed", "fastrtps_busy", "unrelated_old"}) {
+  // another user's (root can give it away: then it must stay, its owner may be out of our sight)
+  touch("fastrtps_other_user");
+  const bool given_away = ::chown((dir / "fastrtps_other_user").c_str(), 65534, 65534) == 0;
+  for (const char* n :
+       {"fastrtps_crashed", "fast_datasharing_crashed", "fastrtps_busy", "unrelated_old", "fastrtps_other_user"}) {
     std::filesystem::last_write_time(dir / n, two_minutes_ago);
+  }
+  if (!given_away) {
+    std::filesystem::remove(dir / "fastrtps_other_user");  // not root: ours, it would go
   }
   EXPECT_EQ(remove_dead_dds_shm(3, dir.string()),
             (std::vector<std::string>{"fast_datasharing_crashed", "fastrtps_crashed"}));
   EXPECT_TRUE(std::filesystem::exists(dir / "fastrtps_busy"));
   EXPECT_TRUE(std::filesystem::exists(dir / "unrelated_old"));
   EXPECT_TRUE(std::filesystem::exists(dir / "fastrtps_orphan"));
+  if (given_away) {
+    EXPECT_TRUE(std::filesystem::exists(dir / "fastrtps_other_user"));
+  }
+  std::filesystem::remove(dir / "fastrtps_other_user");
   touch("fastrtps_port8161");
   touch("fastrtps_port8161_el");
   touch("sem.fastrtps_port8161_mutex");

@@ -777,7 +777,7 @@ TEST(HostsTest, TheExampleParsesAndEachErrorNamesTheFieldAndTheBound) {
     }
     return std::string("<no error>");
   };
-  const std::string ok_hosts = "hosts: {a: {run: [ssh, a-pc]}, b: {run: []}}\n";
+  const std::string ok_hosts = "hosts: {a: {run: [ip, netns, exec, a]}, b: {run: []}}\n";
   EXPECT_EQ(error_of(ok_hosts),
             "h.yaml: dds_profile = <none>: must name the participant profile of the hosts "
             "(deploy/profiles/lunar.xml: lunar_hosts_participant)");
@@ -800,7 +800,32 @@ TEST(HostsTest, TheExampleParsesAndEachErrorNamesTheFieldAndTheBound) {
   EXPECT_EQ(error_of("dds_profile: p\nhosts: {a: }\n"),
             "h.yaml: hosts.a.run = <none>: must be a list: the command prefix that runs a command on the host ([] on "
             "the bench's own)");
+  EXPECT_EQ(error_of("dds_profile: p\nhosts: [a, b]\n"),
+            "h.yaml: hosts = <a list>: must be a mapping of host names to {run: [command prefix]}");
+  EXPECT_EQ(error_of("dds_profile: p\nhosts: {a: {run: []}, a: {run: [x]}}\n"), "h.yaml: hosts.a = a: named twice");
+  EXPECT_EQ(error_of("dds_profile: p\n" + ok_hosts + "services: {plant: a, plant: b}\n"),
+            "h.yaml: services.plant = b: placed twice");
+  EXPECT_EQ(error_of("dds_profile: p\n" + ok_hosts + "services: {plant: [a]}\n"),
+            "h.yaml: services.plant = <not a scalar>: must be the name of one of the hosts");
   EXPECT_THROW(load_hosts("/nonexistent/hosts.yaml"), ConfigError);
+
+  // A placed service this run does not have is refused: guidance beside a CAN flight computer,
+  // the bridge in a run without one.
+  const HostsConfig h = parse_hosts("dds_profile: p\n" + ok_hosts + "services: {guidance: a}\n", "h.yaml");
+  RunOptions dds_run;
+  EXPECT_NO_THROW(check_hosts(dds_run, h));
+  RunOptions can_run;
+  can_run.guidance = "can:vcan0";
+  try {
+    check_hosts(can_run, h);
+    ADD_FAILURE() << "guidance placed in a CAN run";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "h.yaml: services.guidance = a: not a service of this run (monitor, plant, imu, can-bridge)");
+  }
+  const HostsConfig b = parse_hosts("dds_profile: p\n" + ok_hosts + "services: {can-bridge: a}\n", "h.yaml");
+  EXPECT_THROW(check_hosts(dds_run, b), ConfigError);
+  EXPECT_NO_THROW(check_hosts(can_run, b));
 }
 
 TEST(BenchRunTest, StopAllOnTheFakeClockKillsWhatIgnoresSigtermAfterTheGrace) {

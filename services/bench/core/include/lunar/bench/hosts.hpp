@@ -19,8 +19,9 @@ struct HostsConfig {
   /// (deploy/profiles/lunar.xml: lunar_hosts_participant).
   std::string dds_profile;
   /// Host name -> the command prefix that runs a command there (empty: the bench's own host),
-  /// e.g. [ip, netns, exec, lander] or [ssh, lander-pc]. The prefix must exec the command, so
-  /// that the pid the bench supervises and stops is the service's own.
+  /// e.g. [ip, netns, exec, lander]. The prefix must exec the command in place, so that the pid
+  /// the bench supervises and stops is the service's and its output files are the bench's to
+  /// read (ssh is neither: separate machines need a remote launcher, not built yet).
   std::map<std::string, std::vector<std::string>> run;
   /// Service -> host name. A service not named runs on the bench's own host.
   std::map<std::string, std::string> host_of;

@@ -115,21 +115,22 @@ std::optional<int> dds_shm_port(const std::string& name);
 /// single sample. Other domains' ports are never touched (a bench beside this one).
 
 /// Removes the files of domain_id's dead ports, and, unless ports_only, the other Fast DDS
-/// shared-memory files of dir (segments, data sharing) that are not in `keep`, that no live
-/// process maps or holds open, and that were last written at least others_min_age_s ago.
+/// shared-memory files of dir (segments, data sharing) that are not in `keep` and that no live
+/// process maps or holds open; with others_min_age_s, only those of this user made at least that
+/// long ago (tmpfs does not date writes through a mapping: the age is the file's making).
 /// Returns the names removed, sorted.
 std::vector<std::string> remove_orphan_dds_shm(const std::vector<std::string>& keep, int domain_id,
                                                const std::string& dir = "/dev/shm", bool ports_only = false,
                                                double others_min_age_s = 0.0);
 
-/// A segment or data-sharing file no live process maps or holds open, unchanged for this long,
-/// is what a crashed run left (a participant maps its segment within milliseconds of making it,
-/// and keeps it mapped while it lives): a bench sweeps such files at start (16 MiB each).
+/// A segment or data-sharing file of this user that no live process maps or holds open, made this
+/// long ago, is what a crashed run left (a participant maps its segment within milliseconds of
+/// making it, and keeps it mapped while it lives): a bench sweeps such files at start (16 MiB each).
 inline constexpr double kOrphanSegmentAgeS = 60.0;
 
 /// Before a run's first participant exists: removes the files of domain_id's dead ports, and
-/// the segments and data-sharing files of any domain that no live process uses and that are
-/// older than kOrphanSegmentAgeS (an earlier crash, of this bench or another, never breaks or
+/// the segments and data-sharing files of any domain that no live process uses, of this user,
+/// made over kOrphanSegmentAgeS ago (an earlier crash, of this bench or another, never breaks or
 /// fills up a later run). Returns the names removed, sorted.
 std::vector<std::string> remove_dead_dds_shm(int domain_id, const std::string& dir = "/dev/shm");
 

@@ -86,6 +86,10 @@ inline constexpr double kTerminateGraceS = 20.0;
 /// service this run does not have (guidance in a run with a CAN flight computer).
 void check_service_faults(const RunOptions& opts, const Scenario& sc);
 
+/// Throws ConfigError naming the hosts file's field when it places a service this run does not
+/// have (guidance in a run with a CAN flight computer, can-bridge in one without).
+void check_hosts(const RunOptions& opts, const HostsConfig& hosts);
+
 /// The summary's context (scenario, file, output directory); creates OUT/logs.
 RunSummary begin_summary(const RunOptions& opts, const Scenario& sc);
 
