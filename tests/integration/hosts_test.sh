@@ -125,7 +125,9 @@ fly() {
     for svc in plant imu guidance monitor; do
       [ -n "${seen[$svc]:-}" ] && continue
       pid=$(pgrep -P "$bench" -x "lunar-$svc" || true)
-      [ -n "$pid" ] && seen[$svc]=$(netns_of "$pid")
+      ns=
+      [ -n "$pid" ] && ns=$(netns_of "$pid" 2> /dev/null || true)
+      if [ -n "$ns" ]; then seen[$svc]=$ns; fi
     done
     [ ${#seen[@]} = 4 ] && break
     kill -0 "$bench" 2> /dev/null || break
