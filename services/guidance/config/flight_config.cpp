@@ -36,7 +36,8 @@ Config parse(const std::string& text, const std::string& file, const Config& def
       top.fail("base", base, "at most " + std::to_string(kMaxBaseDepth) + " levels of base files (a cycle?)");
     }
     const std::filesystem::path p = std::filesystem::path(file).parent_path() / base;
-    if (!std::ifstream(p)) {
+    std::error_code kind_ec;
+    if (!std::filesystem::is_regular_file(p, kind_ec) || !std::ifstream(p)) {  // a folder opens, and reads empty
       top.fail("base", base, "no such flight configuration file (" + p.string() + ")");
     }
     c = parse(read_file(p.string(), "base flight configuration named by " + file), p.string(), defaults, depth + 1);

@@ -105,6 +105,15 @@ TEST(FlightConfigTest, BaseFilesAreFoundRelativeAndCyclesStop) {
               std::string::npos)
         << e.what();
   }
+  // A folder as the base (found by fuzz.config_parse: "base: ../" opened and read empty).
+  std::ofstream(dir / "d.yaml") << "base: ../\n";
+  try {
+    load_flight_config((dir / "d.yaml").string());
+    ADD_FAILURE() << "a folder loaded as a base";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("d.yaml: base = ../: no such flight configuration file"), std::string::npos)
+        << e.what();
+  }
   std::filesystem::remove_all(dir);
 }
 
