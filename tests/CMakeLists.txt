@@ -6,13 +6,35 @@ include(GoogleTest)
 set(LUNAR_TEST_ENV "ASAN_OPTIONS=new_delete_type_mismatch=0:detect_leaks=1:abort_on_error=0"
                    "UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1")
 
-# lunar_add_test(NAME name SOURCES ... LIBS ... LABEL unit|integration)
+# The long multi-process flights (the closed-loop scenarios, the hil VM flights) use
+# LUNAR_FLIGHT_BIN_DIR's binaries when it is set: the ci preset sets the `flight` preset's release
+# build, brought up to date by integration.flight_build first. Sanitizers make these flights slow
+# (about 1.4x on the host, 5x under TCG) and find nothing there that the unit tests, the in-process
+# runs and the other integration tests (bench, failures, isolation: sanitized) do not reach.
+set(LUNAR_FLIGHT_BIN_DIR "" CACHE PATH "release binaries for the long flights (empty: this build's)")
+# lunar_add_test(NAME name SOURCES ... LIBS ... LABEL unit|integration [FLIGHT_TESTS filter])
+# FLIGHT_TESTS: the executable's long in-process flights (a gtest filter: names joined by ':'). With
+# a flight build (LUNAR_FLIGHT_BIN_DIR, above) they run on its optimised executable of the same name
+# as flight.<suite>.<test> (about 6x faster than under ASan + UBSan, which find nothing in them that
+# the flights kept here do not reach: each kind of flight keeps one here), and this build runs the
+# others; without a flight build this build runs them all. The flight preset builds the executable
+# (CMakePresets.json, tests/integration/flight_build.sh).
 function(lunar_add_test)
-  cmake_parse_arguments(ARG "" "NAME;LABEL" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "" "NAME;LABEL;FLIGHT_TESTS" "SOURCES;LIBS" ${ARGN})
   add_executable(${ARG_NAME} ${ARG_SOURCES})
   target_link_libraries(${ARG_NAME} PRIVATE ${ARG_LIBS} GTest::gtest_main lunar_warnings)
   target_compile_definitions(${ARG_NAME} PRIVATE LUNAR_SOURCE_DIR="${LUNAR_SOURCE_DIR}")
-  gtest_discover_tests(${ARG_NAME} PROPERTIES LABELS ${ARG_LABEL} TIMEOUT 300 ENVIRONMENT "${LUNAR_TEST_ENV}"
+  set(filter)
+  if(ARG_FLIGHT_TESTS AND LUNAR_FLIGHT_BIN_DIR)
+    set(filter TEST_FILTER "-${ARG_FLIGHT_TESTS}")
+    add_executable(${ARG_NAME}_flight IMPORTED)
+    set_target_properties(${ARG_NAME}_flight PROPERTIES IMPORTED_LOCATION ${LUNAR_FLIGHT_BIN_DIR}/${ARG_NAME})
+    # Listed when ctest starts (the flight build is made before, by deploy/test.sh; it is checked
+    # current by integration.flight_build, the fixture flight_bin, before any of them runs).
+    gtest_discover_tests(${ARG_NAME}_flight DISCOVERY_MODE PRE_TEST TEST_PREFIX flight. TEST_FILTER "${ARG_FLIGHT_TESTS}"
+                         PROPERTIES LABELS ${ARG_LABEL} TIMEOUT 300 FIXTURES_REQUIRED flight_bin DISCOVERY_TIMEOUT 60)
+  endif()
+  gtest_discover_tests(${ARG_NAME} ${filter} PROPERTIES LABELS ${ARG_LABEL} TIMEOUT 300 ENVIRONMENT "${LUNAR_TEST_ENV}"
                        DISCOVERY_TIMEOUT 60)
 endfunction()
 
@@ -57,7 +79,8 @@ set_tests_properties(bench.compare PROPERTIES LABELS unit TIMEOUT 60)
 add_test(NAME integration.lunar_traj_cli
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/lunar_traj_cli_test.sh $<TARGET_FILE_DIR:lunar-traj>)
 set_tests_properties(integration.lunar_traj_cli PROPERTIES LABELS integration TIMEOUT 120 ENVIRONMENT "${LUNAR_TEST_ENV}")
-lunar_add_test(NAME plant_core_test LABEL unit SOURCES services/plant/plant_core_test.cpp LIBS lunar_plant_core)
+lunar_add_test(NAME plant_core_test LABEL unit SOURCES services/plant/plant_core_test.cpp LIBS lunar_plant_core
+  FLIGHT_TESTS PlantCoreTest.EngineOffOrbitMatchesKeplerOverOnePeriodAndConservesEnergy)
 # The plant core does not link the descent library; this test compares the two.
 lunar_add_test(NAME plant_paper_mode_test LABEL unit SOURCES services/plant/paper_mode_test.cpp
   LIBS lunar_plant_core lunar::descent)
@@ -72,7 +95,7 @@ lunar_add_test(NAME navigation_test LABEL unit SOURCES services/guidance/navigat
 lunar_add_test(NAME predictor_test LABEL unit SOURCES services/guidance/predictor_test.cpp
   LIBS lunar_guidance_core)
 lunar_add_test(NAME guidance_no_alloc_test LABEL unit SOURCES services/guidance/guidance_no_alloc_test.cpp
-  LIBS lunar_bench_core)
+  LIBS lunar_bench_core FLIGHT_TESTS GuidanceNoAllocTest.PitchedBrakingAllocatesNothing)
 lunar_add_test(NAME monitor_core_test LABEL unit SOURCES services/monitor/monitor_core_test.cpp LIBS lunar_monitor_core)
 lunar_add_test(NAME monitor_reference_test LABEL unit SOURCES services/monitor/reference_test.cpp
   LIBS lunar_monitor_core nlohmann_json::nlohmann_json)
@@ -85,7 +108,17 @@ lunar_add_test(NAME live_server_test LABEL unit SOURCES services/monitor/live_se
   LIBS lunar_live Boost::headers nlohmann_json::nlohmann_json Threads::Threads)
 # (Boost.Asio's scheduler: the false -Wnull-dereference of GCC 12 at -O3, as in lunar_live)
 set_source_files_properties(services/monitor/live_server_test.cpp PROPERTIES COMPILE_OPTIONS -Wno-null-dereference)
-lunar_add_test(NAME bench_core_test LABEL unit SOURCES services/bench/bench_core_test.cpp LIBS lunar_bench_core)
+# Kept here: the nominal descent (DeployScenarios/ClosedLoopScenarioTest.LandsWithinItsLimits/0)
+# and the pitched braking with an abort (ClosedLoopScenarioTest.AnAbortDuringThePitchedLegHoldsItsAltitude).
+set(flights ClosedLoopScenarioTest.Stim300LandsSoftlyWithTheMissReported
+  ClosedLoopScenarioTest.PastALowPeriluneItBrakesPitchedThenFliesTheGravityTurn
+  ClosedLoopScenarioTest.ARetargetDuringThePitchedLegIsFlownWhenWithinReach
+  ClosedLoopScenarioTest.WithoutPitchedBrakingThatSiteIsUnreachable ClosedLoopScenarioTest.AbortDuringBrakingIsReportedAsAborted
+  DeployScenarios/ClosedLoopScenarioTest.LandsWithinItsLimits/1 DeployScenarios/ClosedLoopScenarioTest.LandsWithinItsLimits/2
+  DeployScenarios/ClosedLoopScenarioTest.LandsWithinItsLimits/3 DeployScenarios/MismatchScenarioTest.*)
+list(JOIN flights ":" flights)
+lunar_add_test(NAME bench_core_test LABEL unit SOURCES services/bench/bench_core_test.cpp LIBS lunar_bench_core
+  FLIGHT_TESTS "${flights}")
 lunar_add_test(NAME bench_run_test LABEL unit SOURCES services/bench/bench_run_test.cpp LIBS lunar_bench_core)
 lunar_add_test(NAME campaign_test LABEL unit SOURCES services/bench/campaign_test.cpp LIBS lunar_bench_core)
 lunar_add_test(NAME slurm_test LABEL unit SOURCES services/bench/slurm_test.cpp LIBS lunar_bench_core)
@@ -177,12 +210,6 @@ add_test(NAME integration.network_isolation
           ${CMAKE_CURRENT_BINARY_DIR}/integration-network)
 set_tests_properties(integration.network_isolation PROPERTIES LABELS integration TIMEOUT 300 RUN_SERIAL TRUE SKIP_RETURN_CODE 77
                       ENVIRONMENT "${LUNAR_TEST_ENV}")
-# The long multi-process flights (the closed-loop scenarios, the hil VM flights) use
-# LUNAR_FLIGHT_BIN_DIR's binaries when it is set: the ci preset sets the `flight` preset's release
-# build, brought up to date by integration.flight_build first. Sanitizers make these flights slow
-# (about 1.4x on the host, 5x under TCG) and find nothing there that the unit tests, the in-process
-# runs and the other integration tests (bench, failures, isolation: sanitized) do not reach.
-set(LUNAR_FLIGHT_BIN_DIR "" CACHE PATH "release binaries for the long flights (empty: this build's)")
 if(LUNAR_FLIGHT_BIN_DIR)
   set(flight_bin ${LUNAR_FLIGHT_BIN_DIR})
   add_test(NAME integration.flight_build COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/flight_build.sh
@@ -257,13 +284,20 @@ set_tests_properties(integration.hosts PROPERTIES SKIP_RETURN_CODE 77)
 # slurmd; stopped by pid): the local engine's results, --resume, a crash and a cancelled task, SIGINT.
 lunar_add_flight_test(NAME slurm SCRIPT slurm_test.sh TIMEOUT 900 PROCESSORS 2)
 # The closed-loop scenarios of the issue on the multi-process bench (the in-process runs are in
-# bench_core_test): landed within their limits, touchdown identical to the in-process run.
+# bench_core_test): landed within their limits, touchdown identical to the in-process run. Each on
+# a domain of its own, 221 and up (no other test's beside it: pick_domain gives 20 to 169; the
+# campaign tests, whose domains go higher, run alone), without the DDS lock: two of them, or one
+# beside a test of the lock, are two independent lockstep benches, as a campaign's two jobs (two
+# of them at once: 32.9 s, each alone 32 and 36 s). COST 1000: after the lock's tests, before the
+# unit tests (lunar_order_tests below).
+set(domain 221)
 foreach(scenario nominal nominal-stim300 crossrange-5deg retarget descent-orbit-100x15 descent-orbit-perilune mismatch-all)
   add_test(NAME integration.closed_loop.${scenario}
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/closed_loop_scenario_test.sh ${flight_bin}
-            ${CMAKE_CURRENT_BINARY_DIR}/integration-closed-loop-${scenario} ${scenario})
-  set_tests_properties(integration.closed_loop.${scenario} PROPERTIES LABELS integration RESOURCE_LOCK dds_shm
+            ${CMAKE_CURRENT_BINARY_DIR}/integration-closed-loop-${scenario} ${scenario} ${domain})
+  set_tests_properties(integration.closed_loop.${scenario} PROPERTIES LABELS integration COST 1000
                        TIMEOUT 1800 ENVIRONMENT "${LUNAR_TEST_ENV}")
+  math(EXPR domain "${domain} + 1")
   if(LUNAR_FLIGHT_BIN_DIR)
     set_tests_properties(integration.closed_loop.${scenario} PROPERTIES FIXTURES_REQUIRED flight_bin)
   endif()
@@ -279,8 +313,10 @@ lunar_add_vm_test(NAME hil.vm_selftest VM_TIMEOUT 180
                   ENV LUNAR_HIL_CAN_PROBE=$<TARGET_FILE:hil_can_raw_probe>)
 # The board protocol in one process: bridge core and board firmware with every frame encoded,
 # protected and decoded, flying whole scenarios (quantisation bound, losses, corruption).
+# Kept here: corrupted frames and a long IMU loss into safe mode.
 lunar_add_test(NAME can_loop_test LABEL unit SOURCES hil/can_loop_test.cpp
-  LIBS lunar_bench_core lunar_bridge_core lunar_board_firmware)
+  LIBS lunar_bench_core lunar_bridge_core lunar_board_firmware
+  FLIGHT_TESTS "CanLoopTest.*LandsAsWithoutCanWithinTheQuantisationBound:CanLoopTest.ShortImuLossIsCountedExactlyAndRiddenThrough")
 # The terminal descent over CAN in the VM (bridge + board emulator on vcan, fault gateway and cangw
 # corruption between; then over CAN FD), against the same scenario flown on DDS only, here on the
 # host, both with the flight binaries (above): under TCG a sanitizer build flies about 5x slower,
@@ -289,7 +325,9 @@ set(hil_ref ${CMAKE_CURRENT_BINARY_DIR}/hil/can-reference)
 add_test(NAME hil.can_reference
   COMMAND ${flight_bin}/lunar-bench run ${CMAKE_CURRENT_SOURCE_DIR}/hil/scenarios/terminal.yaml --quiet --domain 11
           --out ${hil_ref} --json ${hil_ref}/summary-ref.json)
-set_tests_properties(hil.can_reference PROPERTIES LABELS hil FIXTURES_SETUP hil_can_ref RESOURCE_LOCK dds_shm
+# (PROCESSORS 2: a fixture starts before the others; alone, so that the tests needing both processors
+# start right after it, lunar_order_tests below.)
+set_tests_properties(hil.can_reference PROPERTIES LABELS hil FIXTURES_SETUP hil_can_ref RESOURCE_LOCK dds_shm PROCESSORS 2
                      TIMEOUT 300 ENVIRONMENT "${LUNAR_TEST_ENV}")
 # Release binaries fly the three jobs in about 2.5 minutes; a sanitizer build's own take about 5x.
 if(LUNAR_FLIGHT_BIN_DIR)
@@ -312,3 +350,25 @@ if(LUNAR_BUILD_BENCH)
 endif()
 add_subdirectory(probe)
 add_subdirectory(recorder)
+
+# The order of a `ctest -j2` run (COST: the highest first). A test that needs both processors
+# (PROCESSORS 2, RUN_SERIAL) starts only when both are free, so it goes first, or ctest leaves it
+# for the end, where such tests run one after the other; then the tests that hold the DDS lock, so
+# that the lock never waits for a free processor; the rest fill the other processor (gtest's tests
+# in their order). The last fresh-clone run without it: 1,466 s of tests that a perfect packing of
+# its order's constraints would have run in 1,250 s.
+# (A test's properties are read and set in its own directory: tests/probe sets its COST itself.)
+function(lunar_order_tests)
+  get_property(names DIRECTORY PROPERTY TESTS)
+  foreach(t IN LISTS names)
+    get_test_property(${t} PROCESSORS procs)
+    get_test_property(${t} RUN_SERIAL serial)
+    get_test_property(${t} RESOURCE_LOCK locks)
+    if(serial OR (procs AND procs GREATER 1))
+      set_tests_properties(${t} PROPERTIES COST 3000)
+    elseif(locks MATCHES "dds_shm")
+      set_tests_properties(${t} PROPERTIES COST 2000)
+    endif()
+  endforeach()
+endfunction()
+lunar_order_tests()

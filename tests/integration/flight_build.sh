@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # integration.flight_build (the fixture of the long flights when LUNAR_FLIGHT_BIN_DIR is set, as in
-# the ci preset): brings the `flight` preset's release build of the services up to date, so the
-# closed-loop scenarios and the hil VM flights never fly binaries older than the sources. A no-op
-# (a second) when deploy/test.sh built it just before.
+# the ci preset): brings the `flight` preset's release build of the services and of the in-process
+# flights' test executables (FLIGHT_TESTS in tests/CMakeLists.txt) up to date, so the closed-loop
+# scenarios, the hil VM flights and the flight.* tests never fly binaries older than the sources. A
+# no-op (a second) when deploy/test.sh built it just before.
 # usage: flight_build.sh SOURCE_DIR BIN_DIR
 set -euo pipefail
 src=$1 bin=$2
@@ -15,7 +16,8 @@ if [ ! -f build-flight/build.ninja ]; then
   cmake --preset flight > /dev/null
 fi
 cmake --build --preset flight
-for exe in lunar-bench lunar-plant lunar-imu lunar-monitor lunar-guidance lunar-can-bridge lunar-board-emu lunar-can-gateway lunar-traj; do
+for exe in lunar-bench lunar-plant lunar-imu lunar-monitor lunar-guidance lunar-can-bridge lunar-board-emu lunar-can-gateway lunar-traj \
+  bench_core_test can_loop_test plant_core_test guidance_no_alloc_test; do
   if [ ! -x "$bin/$exe" ]; then
     echo "flight_build: FAIL: $bin/$exe was not built (is LUNAR_FLIGHT_BIN_DIR the flight preset's bin folder?)"
     exit 1

@@ -27,11 +27,21 @@ scenario() {
   printf 'faults:\n  - {type: kill_service, service: %s, t_s: %s}\n%s' "$3" "$2" "${4:-}" >> "$WORK/$1.yaml"
 }
 
-# fly NAME: exit code in $rc, output in $WORK/NAME/
+# fly_at NAME DOMAIN: flies NAME on DOMAIN, its exit code in $WORK/NAME.rc, output in $WORK/NAME/
+fly_at() {
+  local code=0
+  timeout 300 "$BIN/lunar-bench" run "$WORK/$1.yaml" --lockstep --quiet --no-live --domain "$2" \
+    --out "$WORK/$1/out" --json "$WORK/$1/run.json" > "$WORK/$1.log" 2>&1 || code=$?
+  echo "$code" > "$WORK/$1.rc"
+}
+# fly NAME: fly_at on the test's domain, then fly_checked
 fly() {
-  rc=0
-  timeout 300 "$BIN/lunar-bench" run "$WORK/$1.yaml" --lockstep --quiet --no-live --domain "$domain" \
-    --out "$WORK/$1/out" --json "$WORK/$1/run.json" > "$WORK/$1.log" 2>&1 || rc=$?
+  fly_at "$1" "$domain"
+  fly_checked "$1"
+}
+# fly_checked NAME: exit code of fly_at in $rc; a summary was written; none of the run's processes is left
+fly_checked() {
+  rc=$(cat "$WORK/$1.rc")
   [ -s "$WORK/$1/run.json" ] || { cat "$WORK/$1.log"; fail "$1: no summary (exit $rc)"; }
   assert_all_gone $(pids_of "$WORK/$1/run.json") \
     $(json "$WORK/$1/run.json" "' '.join(str(d['new_pid']) for d in j['service_deaths'] if d['new_pid'])")
@@ -93,11 +103,21 @@ pass "monitor killed mid-run: restarted, a second segment, landed: $(tail -1 "$W
 scenario monitor-fail 100 monitor 'restart:
   monitor: fail
 '
+# The four fly at once, each on its own domain: most of such a run is the wait of the services that
+# wrote to the dead one for its participant's lease to run out (10 s) before they leave, not CPU.
+declare -A fly_pid
+i=0
+for svc in monitor-fail plant imu guidance; do
+  [ "$svc" = monitor-fail ] || scenario "$svc" 100 "$svc"
+  i=$((i + 1))
+  fly_at "$svc" "$(pick_domain $((17 + i)))" &
+  fly_pid[$svc]=$!
+done
 for svc in monitor-fail plant imu guidance; do
   name=$svc
   victim=${svc%-fail}
-  [ "$svc" = monitor-fail ] || scenario "$name" 100 "$victim"
-  fly "$name"
+  wait "${fly_pid[$svc]}" || fail "$name: the bench did not run"
+  fly_checked "$name"
   [ "$rc" = 3 ] || { cat "$WORK/$name.log"; fail "$name: exit $rc (3 expected)"; }
   /usr/bin/python3 - "$WORK/$name/run.json" "$victim" <<'PY' || fail "$name killed"
 import json, sys

@@ -8,5 +8,6 @@ set_target_properties(lunar-dds-probe PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAK
 add_test(NAME integration.truth_isolation
   COMMAND ${CMAKE_SOURCE_DIR}/tests/integration/truth_isolation_test.sh $<TARGET_FILE_DIR:lunar-bench>
           $<TARGET_FILE_DIR:lunar-dds-probe> ${CMAKE_CURRENT_BINARY_DIR}/integration-truth-isolation)
-set_tests_properties(integration.truth_isolation PROPERTIES LABELS integration RESOURCE_LOCK dds_shm TIMEOUT 300
+# (COST: a test of the DDS lock, ordered as those of tests/CMakeLists.txt, lunar_order_tests.)
+set_tests_properties(integration.truth_isolation PROPERTIES LABELS integration RESOURCE_LOCK dds_shm COST 2000 TIMEOUT 300
                      ENVIRONMENT "${LUNAR_TEST_ENV}")
