@@ -61,3 +61,24 @@ if(LUNAR_BUILD_TESTS)
   find_package(GTest REQUIRED)
   add_subdirectory(tests)
 endif()
+
+# The ci preset (the sanitizers at -O1): the sources whose speed no test depends on are compiled at
+# -O0, still under ASan + UBSan: the live server (bound by its sockets; Boost.Beast's templates
+# optimised under ASan took 156 s of a fresh-clone build, -O0 half) and test bodies of parsing,
+# protocol and planning, whose work is in the libraries they call. Each is compiled again, at -O3
+# with every warning, by the flight or release build.
+if(LUNAR_SANITIZE AND CMAKE_BUILD_TYPE STREQUAL "RelWithDebInfo")
+  set_property(SOURCE services/monitor/live/live_server.cpp TARGET_DIRECTORY lunar_live APPEND PROPERTY COMPILE_OPTIONS -O0)
+  if(LUNAR_BUILD_TESTS)
+    foreach(pair live_server_test:services/monitor/live_server_test.cpp bench_run_test:services/bench/bench_run_test.cpp
+                 bench_core_test:services/bench/bench_core_test.cpp campaign_test:services/bench/campaign_test.cpp
+                 can_codec_test:hil/can_codec_test.cpp can_codec_test:hil/can_e2e_test.cpp
+                 omgidl_test:services/monitor/omgidl_test.cpp lunar-dds-probe:probe/dds_discovery_probe.cpp
+                 can_dbc_tool:hil/dbc/can_dbc_tool.cpp)
+      string(REPLACE ":" ";" pair "${pair}")
+      list(GET pair 0 target)
+      list(GET pair 1 source)
+      set_property(SOURCE tests/${source} TARGET_DIRECTORY ${target} APPEND PROPERTY COMPILE_OPTIONS -O0)
+    endforeach()
+  endif()
+endif()

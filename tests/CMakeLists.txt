@@ -284,20 +284,17 @@ set_tests_properties(integration.hosts PROPERTIES SKIP_RETURN_CODE 77)
 # slurmd; stopped by pid): the local engine's results, --resume, a crash and a cancelled task, SIGINT.
 lunar_add_flight_test(NAME slurm SCRIPT slurm_test.sh TIMEOUT 900 PROCESSORS 2)
 # The closed-loop scenarios of the issue on the multi-process bench (the in-process runs are in
-# bench_core_test): landed within their limits, touchdown identical to the in-process run. Each on
-# a domain of its own, 221 and up (no other test's beside it: pick_domain gives 20 to 169; the
-# campaign tests, whose domains go higher, run alone), without the DDS lock: two of them, or one
-# beside a test of the lock, are two independent lockstep benches, as a campaign's two jobs (two
-# of them at once: 32.9 s, each alone 32 and 36 s). COST 1000: after the lock's tests, before the
-# unit tests (lunar_order_tests below).
-set(domain 221)
+# bench_core_test): landed within their limits, touchdown identical to the in-process run. They hold
+# the DDS lock: a flight beside bench_lockstep or bench_failures makes Fast DDS segment files
+# (fastrtps_*_el) that no process maps or holds open while in use, which those tests' check of
+# what a run left behind cannot tell from a leak (a fresh-clone run with them off the lock failed
+# so).
 foreach(scenario nominal nominal-stim300 crossrange-5deg retarget descent-orbit-100x15 descent-orbit-perilune mismatch-all)
   add_test(NAME integration.closed_loop.${scenario}
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/closed_loop_scenario_test.sh ${flight_bin}
-            ${CMAKE_CURRENT_BINARY_DIR}/integration-closed-loop-${scenario} ${scenario} ${domain})
-  set_tests_properties(integration.closed_loop.${scenario} PROPERTIES LABELS integration COST 1000
+            ${CMAKE_CURRENT_BINARY_DIR}/integration-closed-loop-${scenario} ${scenario})
+  set_tests_properties(integration.closed_loop.${scenario} PROPERTIES LABELS integration RESOURCE_LOCK dds_shm
                        TIMEOUT 1800 ENVIRONMENT "${LUNAR_TEST_ENV}")
-  math(EXPR domain "${domain} + 1")
   if(LUNAR_FLIGHT_BIN_DIR)
     set_tests_properties(integration.closed_loop.${scenario} PROPERTIES FIXTURES_REQUIRED flight_bin)
   endif()

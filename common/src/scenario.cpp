@@ -2,8 +2,6 @@
 
 #include <cmath>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 #include <vector>
 
 #include "lunar/common/errors.hpp"
@@ -297,13 +295,7 @@ SiteConfig site_at(const Scenario& sc, std::int64_t t_ns) {
 }
 
 Scenario load_scenario(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) {
-    throw ConfigError(path + ": cannot open the scenario file");
-  }
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return parse_scenario(ss.str(), path);
+  return parse_scenario(yaml::read_file(path, "scenario file"), path);
 }
 
 }  // namespace lunar

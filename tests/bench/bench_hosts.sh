@@ -11,6 +11,7 @@
 #   tests/bench/bench_hosts.sh BIN_DIR [SCENARIO] [ROUNDS] [WORK]
 #   (BIN_DIR: the release build's bin, with bench_dds_pingpong and the services)
 set -euo pipefail
+source "$(dirname "$0")/../integration/lib.sh"  # make_host_pair, del_host_pair, hosts_file_for
 [ $# -ge 1 ] || { echo "usage: tests/bench/bench_hosts.sh BIN_DIR [SCENARIO] [ROUNDS] [WORK]" >&2; exit 2; }
 BIN=$(cd "$1" && pwd)
 SRC=$(cd "$(dirname "$0")/../.." && pwd)
@@ -25,27 +26,10 @@ NS_G="lunar-ground-b$$"
 # Domains outside the integration tests' (20-169) and the campaigns' (120 and up, by default).
 D_RUN=230
 D_PP=231
-cleanup() {
-  local ns p
-  for ns in "$NS_L" "$NS_G"; do  # what still runs in a namespace, by pid, then the namespace
-    for p in $(ip netns pids "$ns" 2> /dev/null); do kill -KILL "$p" 2> /dev/null || true; done
-    ip netns del "$ns" 2> /dev/null || true
-  done
-}
-trap cleanup EXIT
+trap 'del_host_pair "$NS_L" "$NS_G"' EXIT
 trap 'exit 130' INT TERM
-ip netns add "$NS_L"
-ip netns add "$NS_G"
-ip link add "lnr-bl$$" netns "$NS_L" type veth peer name "lnr-bg$$" netns "$NS_G"
-ip -n "$NS_L" addr add 10.77.0.1/24 dev "lnr-bl$$"
-ip -n "$NS_G" addr add 10.77.0.2/24 dev "lnr-bg$$"
-for ns in "$NS_L" "$NS_G"; do
-  ip netns exec "$ns" sysctl -q -w net.ipv6.conf.all.disable_ipv6=1 net.ipv6.conf.default.disable_ipv6=1
-  ip -n "$ns" link set lo up
-done
-ip -n "$NS_L" link set "lnr-bl$$" up
-ip -n "$NS_G" link set "lnr-bg$$" up
-sed -e "s/lunar-lander\\]/$NS_L]/" "$SRC/deploy/hosts/netns-example.yaml" > "$WORK/hosts.yaml"
+make_host_pair "$NS_L" "$NS_G" "lnr-bl$$" "lnr-bg$$"
+hosts_file_for "$NS_L" "$WORK/hosts.yaml"
 "$SRC/deploy/security/make-security.sh" "$WORK/security" > /dev/null
 
 # pingpong CASE [ARGS...]: one ping-pong, its JSON in WORK/CASE-ROUND.json

@@ -152,6 +152,18 @@ TEST(ScenarioTest, MissingFileIsAConfigError) {
   EXPECT_THROW(load_scenario("/nonexistent/scenario.yaml"), ConfigError);
 }
 
+// GIVEN a folder where a scenario file is expected (it opens, and reads empty) WHEN it is loaded
+// THEN it is refused as a folder, not read as an empty scenario.
+TEST(ScenarioTest, AFolderIsRefusedAsAFolder) {
+  const std::string dir = std::string(LUNAR_SOURCE_DIR) + "/deploy/scenarios";
+  try {
+    (void)load_scenario(dir);
+    FAIL() << "a folder was loaded as a scenario";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(std::string(e.what()), dir + ": cannot open the scenario file: it is a folder");
+  }
+}
+
 }  // namespace
 }  // namespace lunar
 

@@ -8,7 +8,8 @@
 #      their configured state) the value drawn, and those values differ from run to run and from
 #      the base scenario;
 #   3. one run's scenario.yaml, flown alone by lunar-bench run, gives the identical touchdown; a
-#      --secure campaign's run (DDS Security, one set of certificates for the campaign) too;
+#      --secure campaign's run (DDS Security, one set of certificates for the campaign) too; --resume
+#      refuses to go on a campaign flown plain with --secure, or the other way round (exit 2);
 #   4. --resume flies nothing again; a bench that crashes (a wrapper that kills itself for one run)
 #      or hangs (killed after --hang-after-s, nothing of it left) is recorded as an error with its
 #      reason, and the campaign goes on;
@@ -120,6 +121,16 @@ assert a["touchdown"] == b["touchdown"], (a["touchdown"], b["touchdown"])
 assert a["digest"] == b["digest"], (a["digest"], b["digest"])
 print(f"run 0000 in a --secure campaign: the same touchdown and digest {b['digest']}")
 PY
+# --resume keeps a finished flight only under the same security: either way round, exit 2, one line
+for pair in "secure:" "smoke:--secure"; do
+  dir=${pair%%:*} flag=${pair#*:}
+  rc=0
+  "$BIN/lunar-bench" campaign "$CAMPAIGN" --out "$WORK/$dir" --resume $flag --domain-base "$base" --quiet \
+    > "$WORK/mixed.out" 2>&1 || rc=$?
+  [ "$rc" = 2 ] && [ "$(wc -l < "$WORK/mixed.out")" = 1 ] &&
+    grep -q "^lunar-bench campaign: --resume: run 0000 was flown with" "$WORK/mixed.out" ||
+    fail "--resume ${flag:-without --secure} of the $dir campaign: exit $rc, $(cat "$WORK/mixed.out")"
+done
 
 # 4. --resume: nothing to fly again
 "$BIN/lunar-bench" campaign "$CAMPAIGN" --out "$WORK/smoke" --jobs 2 --domain-base "$base" --resume \

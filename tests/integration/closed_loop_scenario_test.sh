@@ -5,13 +5,12 @@
 # and the touchdown is the one the in-process run of the same cores gives, bit for bit (every
 # field of the summary's touchdown, printed with 17 significant digits, equal): the transport
 # changes nothing in the flight.
-# usage: closed_loop_scenario_test.sh BIN WORK SCENARIO [DOMAIN]   (default: pick_domain 31)
 source "$(dirname "$0")/lib.sh"
 BIN=$1
 WORK=$2
 NAME=$3
-D=${4:-$(pick_domain 31)}
 rm -rf "$WORK" && mkdir -p "$WORK"
+D=$(pick_domain 31)
 SC="$HERE/../../deploy/scenarios/$NAME.yaml"
 bench_lockstep "$SC" "$WORK" "$D" 1500
 [ "$BENCH_RC" = 0 ] || fail "lunar-bench exited $BENCH_RC (expected 0: landed, every limit passed)"

@@ -26,7 +26,7 @@ NS_L="lunar-lander-$$"
 NS_G="lunar-ground-$$"
 VETH_L="lnr-l$$"
 VETH_G="lnr-g$$"
-ADDR_L=10.77.0.1
+ADDR_L=10.77.0.1  # make_host_pair's addresses
 ADDR_G=10.77.0.2
 bench=
 capture=
@@ -40,27 +40,12 @@ cleanup() {
     kill -KILL "$bench" 2> /dev/null || true
   fi
   [ -n "$capture" ] && kill "$capture" 2> /dev/null || true
-  # every process still in the namespaces, by pid (a namespace lives while one does)
-  for ns in "$NS_L" "$NS_G"; do
-    for p in $(ip netns pids "$ns" 2> /dev/null); do kill -KILL "$p" 2> /dev/null || true; done
-    ip netns del "$ns" 2> /dev/null || true
-  done
+  del_host_pair "$NS_L" "$NS_G"
 }
 trap cleanup EXIT
 
-# The two hosts: a veth pair made straight into the two namespaces, lo up in each.
-ip netns add "$NS_L"
-ip netns add "$NS_G"
-ip link add "$VETH_L" netns "$NS_L" type veth peer name "$VETH_G" netns "$NS_G"
-ip -n "$NS_L" addr add "$ADDR_L/24" dev "$VETH_L"
-ip -n "$NS_G" addr add "$ADDR_G/24" dev "$VETH_G"
-for ns in "$NS_L" "$NS_G"; do
-  # No IPv6 (its neighbour discovery would be the veth's only other traffic): IPv4 only.
-  ip netns exec "$ns" sysctl -q -w net.ipv6.conf.all.disable_ipv6=1 net.ipv6.conf.default.disable_ipv6=1
-  ip -n "$ns" link set lo up
-done
-ip -n "$NS_L" link set "$VETH_L" up
-ip -n "$NS_G" link set "$VETH_G" up
+# The two hosts: a veth pair made straight into the two namespaces, lo up in each, IPv4 only.
+make_host_pair "$NS_L" "$NS_G" "$VETH_L" "$VETH_G"
 for ns in "$NS_L" "$NS_G"; do
   ifaces=$(ip -n "$ns" -o link show | awk -F': ' '{print $2}' | sed 's/@.*//' | sort | tr '\n' ' ')
   want=$(printf '%s\n' lo "$([ "$ns" = "$NS_L" ] && echo "$VETH_L" || echo "$VETH_G")" | sort | tr '\n' ' ')
@@ -100,8 +85,7 @@ echo_pid=
 [ -n "$rtt" ] || fail "no UDP echo across the veth pair"
 
 # The shipped example with this run's namespace names.
-sed -e "s/lunar-lander\\]/$NS_L]/" "$SRC/deploy/hosts/netns-example.yaml" > "$WORK/hosts.yaml"
-grep -q "$NS_L" "$WORK/hosts.yaml" || fail "the example's lander namespace was not replaced"
+hosts_file_for "$NS_L" "$WORK/hosts.yaml"
 
 # netns_of PID: the name of the namespace PID's network namespace is.
 netns_of() { ip netns identify "$1"; }

@@ -80,3 +80,35 @@ wrapped_bench() {
   cat > "$2/lunar-bench"
   chmod +x "$2/lunar-bench"
 }
+# make_host_pair NS_L NS_G VETH_L VETH_G: two "hosts", the network namespaces NS_L and NS_G
+# joined by a veth pair made straight into them: 10.77.0.1/24 on NS_L's end, 10.77.0.2/24 on
+# NS_G's (the addresses of lunar_hosts_participant, deploy/profiles/lunar.xml), lo up in each,
+# IPv6 off (its neighbour discovery would be the veth's only other traffic).
+make_host_pair() {
+  local ns
+  ip netns add "$1"
+  ip netns add "$2"
+  ip link add "$3" netns "$1" type veth peer name "$4" netns "$2"
+  ip -n "$1" addr add 10.77.0.1/24 dev "$3"
+  ip -n "$2" addr add 10.77.0.2/24 dev "$4"
+  for ns in "$1" "$2"; do
+    ip netns exec "$ns" sysctl -q -w net.ipv6.conf.all.disable_ipv6=1 net.ipv6.conf.default.disable_ipv6=1
+    ip -n "$ns" link set lo up
+  done
+  ip -n "$1" link set "$3" up
+  ip -n "$2" link set "$4" up
+}
+# del_host_pair NS...: kills what still runs in each namespace, by pid (a namespace lives while
+# one does), then deletes it (with it its end of the veth, and so the pair).
+del_host_pair() {
+  local ns p
+  for ns in "$@"; do
+    for p in $(ip netns pids "$ns" 2> /dev/null); do kill -KILL "$p" 2> /dev/null || true; done
+    ip netns del "$ns" 2> /dev/null || true
+  done
+}
+# hosts_file_for NS_L OUT: deploy/hosts/netns-example.yaml with NS_L as the lander's namespace.
+hosts_file_for() {
+  sed -e "s/lunar-lander\\]/$1]/" "$HERE/../../deploy/hosts/netns-example.yaml" > "$2"
+  grep -q "$1" "$2" || fail "the example's lander namespace was not replaced"
+}

@@ -6,7 +6,6 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <numbers>
 #include <sstream>
@@ -295,10 +294,7 @@ struct Resolver {
 
 Resolver make_resolver(const Campaign& c) {
   Resolver r{c, {}, {}};
-  std::ifstream in(c.base_file);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  r.base = lunar::yaml::load_text(ss.str(), c.base_file);
+  r.base = lunar::yaml::load_text(lunar::yaml::read_file(c.base_file, "base scenario file"), c.base_file);
   if (r.base["flight"] && r.base["flight"].IsScalar()) {
     std::filesystem::path f = r.base["flight"].Scalar();
     if (f.is_relative()) {
@@ -339,14 +335,9 @@ std::string run_id(int i) {
 }  // namespace
 
 Campaign load_campaign(const std::string& path, std::vector<RunPlan>* plans) {
-  std::ifstream in(path);
-  if (!in) {
-    throw ConfigError(path + ": cannot read the campaign file");
-  }
-  std::stringstream ss;
-  ss << in.rdbuf();
+  const std::string text = lunar::yaml::read_file(path, "campaign file");
   const std::filesystem::path dir = std::filesystem::absolute(path).parent_path();
-  return parse_campaign(ss.str(), path, dir.string(), plans);
+  return parse_campaign(text, path, dir.string(), plans);
 }
 
 namespace {

@@ -1,8 +1,6 @@
 #include "lunar/bench/hosts.hpp"
 
 #include <algorithm>
-#include <fstream>
-#include <sstream>
 
 #include "lunar/common/errors.hpp"
 #include "lunar/common/yaml_fields.hpp"
@@ -96,13 +94,7 @@ HostsConfig parse_hosts(const std::string& yaml_text, const std::string& file) {
 }
 
 HostsConfig load_hosts(const std::string& file) {
-  std::ifstream in(file);
-  if (!in) {
-    throw ConfigError(file + ": cannot open the hosts file (--hosts)");
-  }
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return parse_hosts(ss.str(), file);
+  return parse_hosts(yaml::read_file(file, "hosts file (--hosts)"), file);
 }
 
 }  // namespace lunar::bench

@@ -689,8 +689,10 @@ class Supervisor {
           seg.samples = j.value("samples", 0ULL);
           seg.gaps = j.value("gaps", 0ULL);
           seg.before_first = j.value("before_first", 0ULL);
+          seg.non_finite = j.value("non_finite", 0ULL);
           s_.samples += seg.samples;
           s_.gaps += seg.gaps;
+          s_.non_finite += seg.non_finite;
         } catch (const std::exception&) {
           s_.message += " (" + segment_file("digest", "json", g) + " unreadable)";
         }

@@ -104,6 +104,7 @@ nlohmann::json to_json(const RunSummary& s) {
   j["digest"] = s.digest;
   j["samples"] = s.samples;
   j["gaps"] = s.gaps;
+  j["non_finite_samples"] = s.non_finite;
   j["message"] = s.message;
   j["guidance_aborted"] = s.guidance_aborted;
   j["safe_mode_entries"] = s.safe_mode_entries ? nlohmann::json(*s.safe_mode_entries) : nlohmann::json(nullptr);
@@ -130,7 +131,8 @@ nlohmann::json to_json(const RunSummary& s) {
                                        {"complete", g.complete},
                                        {"samples", known(g.samples)},
                                        {"gaps", known(g.gaps)},
-                                       {"before_first", known(g.before_first)}});
+                                       {"before_first", known(g.before_first)},
+                                       {"non_finite", known(g.non_finite)}});
   }
   j["out_dir"] = s.out_dir;
   return j;
@@ -161,6 +163,9 @@ std::string human_summary(const RunSummary& s) {
   }
   for (const auto& l : s.limits) {
     os << "limit " << l.name << " <= " << l.limit << ": " << l.value << " " << (l.pass ? "PASS" : "FAIL") << "\n";
+  }
+  if (s.non_finite > 0) {
+    os << "the monitor recorded " << s.non_finite << " samples with a NaN or an infinity (digest.json, its log)\n";
   }
   for (const auto& d : s.deaths) {
     os << "service " << d.service << " pid " << d.pid << " died (exit " << d.exit_code << ") at t = " << d.sim_time_s

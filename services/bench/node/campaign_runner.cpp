@@ -714,6 +714,15 @@ int run_campaign(const CampaignOptions& given) {
                       (p.flight_yaml.empty() || read_text(d / "flight.yaml") == p.flight_yaml);
     if (opts.resume && same) {
       const nlohmann::json r = read_json(d / "result.json");
+      // A finished flight is kept only under the same security: a campaign is flown all plain or all
+      // secured, never half and half without saying so.
+      if (const nlohmann::json flown = read_json(d / "run.json");
+          r.is_object() && flown.is_object() && flown.value("secure", false) != opts.secure) {
+        std::cerr << "lunar-bench campaign: --resume: run " << p.id << " was flown "
+                  << (opts.secure ? "without --secure; resume without it" : "with --secure; give --secure again")
+                  << " (or fly the campaign into another --out)\n";
+        return kExitBadInput;
+      }
       if (r.is_object()) {
         try {
           results[static_cast<std::size_t>(p.index)] = result_from_json(r);

@@ -2,7 +2,6 @@
 
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 
 #include "lunar/common/errors.hpp"
 #include "lunar/common/yaml_fields.hpp"
@@ -14,16 +13,6 @@ using yaml::kInf;
 using yaml::Section;
 
 constexpr int kMaxBaseDepth = 8;
-
-std::string read_file(const std::string& path, const std::string& what) {
-  std::ifstream in(path);
-  if (!in) {
-    throw ConfigError(path + ": cannot open the " + what);
-  }
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 Config parse(const std::string& text, const std::string& file, const Config& defaults, int depth) {
   const YAML::Node root = yaml::load_text(text, file);
@@ -40,7 +29,8 @@ Config parse(const std::string& text, const std::string& file, const Config& def
     if (!std::filesystem::is_regular_file(p, kind_ec) || !std::ifstream(p)) {  // a folder opens, and reads empty
       top.fail("base", base, "no such flight configuration file (" + p.string() + ")");
     }
-    c = parse(read_file(p.string(), "base flight configuration named by " + file), p.string(), defaults, depth + 1);
+    c = parse(yaml::read_file(p.string(), "base flight configuration named by " + file), p.string(), defaults,
+              depth + 1);
   }
   {
     Section s = top.sub("moon");
@@ -173,7 +163,7 @@ Config parse_flight_config(const std::string& yaml_text, const std::string& file
 }
 
 Config load_flight_config(const std::string& path) {
-  const std::string text = read_file(path, "flight configuration");
+  const std::string text = yaml::read_file(path, "flight configuration");
   return yaml::guarded(path, [&] { return parse(text, path, Config{}, 0); });
 }
 

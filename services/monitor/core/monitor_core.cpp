@@ -1,10 +1,16 @@
 #include "lunar/monitor/monitor_core.hpp"
 
+#include <stdexcept>
+#include <utility>
+
 namespace lunar::monitor {
 
 void StreamTracker::add(const std::string& topic, const std::string& source, std::uint32_t seq,
-                        std::int64_t sim_time_ns, const std::uint8_t* bytes, std::size_t size) {
+                        std::int64_t sim_time_ns, const std::uint8_t* bytes, std::size_t size, bool finite) {
   StreamStats& s = streams_[topic + "/" + source];
+  if (!finite) {
+    ++s.non_finite;
+  }
   if (s.samples > 0) {
     if (seq <= s.last_seq) {
       ++s.out_of_order;
@@ -31,6 +37,38 @@ std::uint64_t StreamTracker::total_before_first() const {
     n += s.before_first;
   }
   return n;
+}
+
+std::uint64_t StreamTracker::total_non_finite() const {
+  std::uint64_t n = 0;
+  for (const auto& [k, s] : streams_) {
+    n += s.non_finite;
+  }
+  return n;
+}
+
+NonFiniteCheck::NonFiniteCheck(omgidl::Schema schema, std::string type_name)
+    : schema_(std::move(schema)), type_name_(std::move(type_name)) {
+  std::string error;
+  if (!schema_.columns(type_name_, columns_, &error) || !schema_.floating_columns(type_name_, floating_, &error)) {
+    throw std::invalid_argument("NonFiniteCheck: " + error);
+  }
+}
+
+std::string NonFiniteCheck::first_non_finite(std::span<const std::uint8_t> cdr) {
+  std::string error;
+  if (!schema_.decode(type_name_, cdr, values_, &error)) {
+    return "does not decode: " + error;
+  }
+  for (const std::size_t c : floating_) {
+    const std::string& v = values_[c];
+    // std::to_chars: "nan", "-nan", "inf", "-inf"; every finite value starts with a digit or '-' digit
+    const std::size_t i = !v.empty() && v[0] == '-' ? 1 : 0;
+    if (i < v.size() && (v[i] == 'n' || v[i] == 'i')) {
+      return columns_[c] + " = " + v;
+    }
+  }
+  return "";
 }
 
 std::uint64_t StreamTracker::total_gaps() const {

@@ -1458,6 +1458,26 @@ bool Schema::columns(std::string_view type_name, std::vector<std::string>& out, 
   return true;
 }
 
+bool Schema::floating_columns(std::string_view type_name, std::vector<std::size_t>& out, std::string* error) const {
+  out.clear();
+  const Struct* s = find_struct(*data_, type_name);
+  if (s == nullptr) {
+    return set_error(error, "unknown struct '" + std::string(type_name) + "'");
+  }
+  std::size_t column = 0;
+  for (const Op& op : s->ops) {
+    if (op.kind == Kind::kDHeader) {
+      continue;
+    }
+    for (std::uint32_t i = 0; i < op.count; ++i, ++column) {
+      if (op.kind == Kind::kFloat || op.kind == Kind::kDouble) {
+        out.push_back(column);
+      }
+    }
+  }
+  return true;
+}
+
 bool Schema::decode(std::string_view type_name, std::span<const std::uint8_t> cdr, std::vector<std::string>& values,
                     std::string* error) const {
   const Struct* s = find_struct(*data_, type_name);

@@ -53,12 +53,25 @@ struct Channel {
   virtual int matched() const = 0;
 };
 
+/// The schema of one of the bench's IDL texts (a parse error is the build's, not the run's).
+omgidl::Schema parsed_schema(const std::string& text) {
+  std::string error;
+  std::optional<omgidl::Schema> s = omgidl::Schema::parse(text, &error);
+  if (!s) {
+    throw std::logic_error("the bench's own IDL does not parse: " + error);
+  }
+  return *s;
+}
+
 /// Log time is sim time; publish time is the wall time the sample was received.
 template <class T>
 struct TypedChannel : Channel {
   TypedChannel(dds::Participant& p, const std::string& profile, dds::Waker* w, McapWriter& mcap, const char* idl_text,
                bool digest, LiveTap& live_tap)
-      : reader(p, profile, w), in_digest(digest), tap(live_tap) {
+      : reader(p, profile, w),
+        in_digest(digest),
+        tap(live_tap),
+        finite_check(parsed_schema(std::string(msg::idl::k_common) + idl_text), dds::TopicTraits<T>::kTypeName) {
     reader.stamp_receipts();
     const std::string schema = std::string(msg::idl::k_common) + idl_text;
     const auto sid = mcap.add_schema(dds::TopicTraits<T>::kTypeName, "omgidl", schema);
@@ -86,8 +99,14 @@ struct TypedChannel : Channel {
       }
       if (in_digest) {
         tap.sim_time_ns = std::max(tap.sim_time_ns, t);
+        const std::string bad = finite_check.first_non_finite(bytes);
+        if (!bad.empty() && ++non_finite <= kNonFiniteLogged) {
+          spdlog::warn("{} seq {} from {}: {}: recorded, counted as non-finite{}", dds::TopicTraits<T>::kName,
+                       s.header().seq(), s.header().source().to_string(), bad,
+                       non_finite == kNonFiniteLogged ? " (the next ones of this topic are only counted)" : "");
+        }
         tracker.add(dds::TopicTraits<T>::kName, s.header().source().to_string(), s.header().seq(),
-                    s.header().sim_time_ns(), bytes.data(), bytes.size());
+                    s.header().sim_time_ns(), bytes.data(), bytes.size(), bad.empty());
       }
       if (observe) {
         observe(s);
@@ -104,6 +123,9 @@ struct TypedChannel : Channel {
   std::uint16_t channel_id = 0;
   bool in_digest;
   LiveTap& tap;
+  NonFiniteCheck finite_check;  ///< NaN and infinity, counted by the tracker
+  std::uint64_t non_finite = 0;
+  static constexpr std::uint64_t kNonFiniteLogged = 5;  ///< per topic; the rest are counted only
   std::uint32_t live_id = 0;
   std::function<void(const T&)> observe;  ///< called for every sample after it is recorded
   /// Called for every sample after it went to the live stream: its writer's wall time of writing
@@ -663,6 +685,7 @@ int run_monitor_node(const dds::ServiceOptions& opts) {
   j["gaps"] = tracker.total_gaps();
   j["segment"] = opts.segment;
   j["before_first"] = tracker.total_before_first();
+  j["non_finite"] = tracker.total_non_finite();
   j["mode"] = opts.realtime ? "realtime" : "lockstep";
   j["stale_heartbeat_events"] = stale_events;
   {
@@ -691,7 +714,7 @@ int run_monitor_node(const dds::ServiceOptions& opts) {
     streams[key] = {{"samples", s.samples},           {"gaps", s.gaps},
                     {"out_of_order", s.out_of_order}, {"first_seq", s.first_seq},
                     {"before_first", s.before_first}, {"last_sim_time_ns", s.last_sim_time_ns},
-                    {"digest", s.digest.hex()}};
+                    {"non_finite", s.non_finite},     {"digest", s.digest.hex()}};
   }
   j["streams"] = streams;
   std::ofstream(digest_file) << j.dump(2) << "\n";
@@ -706,8 +729,8 @@ int run_monitor_node(const dds::ServiceOptions& opts) {
   spdlog::info("trajectory: {} rows from {} truth samples ({} ignored){}", trajectory.rows().size(),
                trajectory.samples(), trajectory.ignored(),
                trajectory.stopped() ? ", stopped below the stop speed" : "");
-  spdlog::info("monitor stopped: {} samples in {} streams, {} gaps, digest {}", tracker.total_samples(),
-               tracker.streams().size(), tracker.total_gaps(), tracker.combined_digest());
+  spdlog::info("monitor stopped: {} samples in {} streams, {} gaps, {} non-finite, digest {}", tracker.total_samples(),
+               tracker.streams().size(), tracker.total_gaps(), tracker.total_non_finite(), tracker.combined_digest());
   // Gaps are reported (digest.json, the log); the bench judges them: a fault in lockstep, a fact
   // of best-effort transport in real time.
   return recording_failed ? kExitServiceFailed : kExitOk;

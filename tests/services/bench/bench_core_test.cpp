@@ -36,7 +36,7 @@ TEST(SummaryTest, JsonHasTheStableSchema) {
   judge_run(s, sc);
   const auto j = to_json(s);
   for (const char* key : {"processes", "sim_time_s", "wall_time_s", "real_time_factor", "steps", "verdict", "limits",
-                          "touchdown", "schema_version", "digest", "end"}) {
+                          "touchdown", "schema_version", "digest", "end", "gaps", "non_finite_samples"}) {
     EXPECT_TRUE(j.contains(key)) << key;
   }
   EXPECT_EQ(j["verdict"], "landed");

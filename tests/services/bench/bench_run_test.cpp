@@ -808,6 +808,13 @@ TEST(HostsTest, TheExampleParsesAndEachErrorNamesTheFieldAndTheBound) {
   EXPECT_EQ(error_of("dds_profile: p\n" + ok_hosts + "services: {plant: [a]}\n"),
             "h.yaml: services.plant = <not a scalar>: must be the name of one of the hosts");
   EXPECT_THROW(load_hosts("/nonexistent/hosts.yaml"), ConfigError);
+  try {
+    (void)load_hosts(std::string(LUNAR_SOURCE_DIR) + "/deploy/hosts");
+    ADD_FAILURE() << "a folder was loaded as a hosts file";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              std::string(LUNAR_SOURCE_DIR) + "/deploy/hosts: cannot open the hosts file (--hosts): it is a folder");
+  }
 
   // A placed service this run does not have is refused: guidance beside a CAN flight computer,
   // the bridge in a run without one.

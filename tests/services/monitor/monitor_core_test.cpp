@@ -18,6 +18,29 @@ TEST(MonitorCoreTest, SequenceGapsAndReorderingAreCountedPerStream) {
   EXPECT_EQ(t.streams().at("lunar/TruthState/plant").gaps, 2u);
   EXPECT_EQ(t.total_gaps(), 4u);
   EXPECT_EQ(t.total_samples(), 5u);
+  EXPECT_EQ(t.total_non_finite(), 0u);
+}
+
+// GIVEN samples with a NaN or an infinity (NonFiniteCheck said so) WHEN they are added THEN they
+// are recorded like any other (counted, in the digest, in sequence) and counted per stream as
+// non-finite.
+TEST(MonitorCoreTest, NonFiniteSamplesAreRecordedAndCountedPerStream) {
+  StreamTracker a;
+  StreamTracker b;
+  const std::uint8_t x[2] = {1, 2};
+  a.add("lunar/ImuSample", "imu", 1, 0, x, 2);
+  a.add("lunar/ImuSample", "imu", 2, 5, x, 2, false);
+  a.add("lunar/NavState", "guidance", 1, 0, x, 2, false);
+  b.add("lunar/ImuSample", "imu", 1, 0, x, 2);
+  b.add("lunar/ImuSample", "imu", 2, 5, x, 2);
+  b.add("lunar/NavState", "guidance", 1, 0, x, 2);
+  EXPECT_EQ(a.streams().at("lunar/ImuSample/imu").non_finite, 1u);
+  EXPECT_EQ(a.streams().at("lunar/NavState/guidance").non_finite, 1u);
+  EXPECT_EQ(a.total_non_finite(), 2u);
+  EXPECT_EQ(a.total_samples(), 3u);
+  EXPECT_EQ(a.total_gaps(), 0u);
+  EXPECT_EQ(a.combined_digest(), b.combined_digest());  // the same bytes recorded
+  EXPECT_EQ(b.total_non_finite(), 0u);
 }
 
 // A recorder restarted mid-run (a new segment) finds every writer well into its sequence: what

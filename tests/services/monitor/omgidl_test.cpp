@@ -9,10 +9,13 @@
 #include <idl_schemas.hpp>
 #include <limits>
 #include <random>
+#include <set>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "lunar/dds/endpoints.hpp"
+#include "lunar/monitor/monitor_core.hpp"
 
 namespace lunar::monitor::omgidl {
 namespace {
@@ -263,6 +266,49 @@ TEST(OmgIdlTest, TruthStateFromFastCdrDecodesToEveryValue) {
       {"engine_on", "true"},
       {"contact", "false"}};
   EXPECT_EQ(v, expected);
+}
+
+// GIVEN real TruthState and ImuSample samples from Fast CDR WHEN the monitor checks them for NaN and
+// infinity THEN a finite one passes (a string "inf" and integer members are not floating), and the
+// first non-finite float or double member is named with its value; an unknown type is refused, a
+// truncated sample is said not to decode.
+TEST(OmgIdlTest, NonFiniteCheckNamesTheFirstNaNOrInfinity) {
+  const Schema truth = parsed(recorded(msg::idl::k_truth));
+  std::vector<std::size_t> floating;
+  std::vector<std::string> columns;
+  ASSERT_TRUE(truth.floating_columns("lunar::msg::TruthState", floating, nullptr));
+  ASSERT_TRUE(truth.columns("lunar::msg::TruthState", columns, nullptr));
+  std::set<std::string> names;
+  for (const std::size_t c : floating) {
+    names.insert(columns.at(c));
+  }
+  for (const char* f : {"r_I_m[0]", "r_I_m[2]", "q_IB[3]", "mass_kg", "dtheta_B_rad[2]"}) {
+    EXPECT_EQ(names.count(f), 1u) << f;
+  }
+  for (const char* f : {"vehicle", "header.seq", "header.sim_time_ns", "interval_start_ns", "engine_on"}) {
+    EXPECT_EQ(names.count(f), 0u) << f;
+  }
+
+  NonFiniteCheck check(truth, "lunar::msg::TruthState");
+  msg::TruthState t;
+  t.vehicle("inf");
+  t.r_I_m({1737400.0, 2.0, 3.0});
+  t.interval_start_ns(std::numeric_limits<std::int64_t>::min());
+  EXPECT_EQ(check.first_non_finite(dds::serialize(t)), "");
+  t.v_I_mps({0.0, std::numeric_limits<double>::quiet_NaN(), 0.0});
+  EXPECT_EQ(check.first_non_finite(dds::serialize(t)), "v_I_mps[1] = nan");
+  t.r_I_m({1737400.0, 2.0, -std::numeric_limits<double>::infinity()});
+  EXPECT_EQ(check.first_non_finite(dds::serialize(t)), "r_I_m[2] = -inf");  // the first in member order
+  std::vector<std::uint8_t> cut = dds::serialize(t);
+  cut.resize(cut.size() / 2);
+  EXPECT_EQ(check.first_non_finite(cut).rfind("does not decode: byte ", 0), 0u) << check.first_non_finite(cut);
+
+  NonFiniteCheck imu(parsed(recorded(msg::idl::k_sensors)), "lunar::msg::ImuSample");
+  msg::ImuSample s;
+  EXPECT_EQ(imu.first_non_finite(dds::serialize(s)), "");
+  s.dtheta_B_rad({0.0, 0.0, std::numeric_limits<double>::infinity()});
+  EXPECT_EQ(imu.first_non_finite(dds::serialize(s)), "dtheta_B_rad[2] = inf");
+  EXPECT_THROW(NonFiniteCheck(truth, "lunar::msg::Nope"), std::invalid_argument);
 }
 
 TEST(OmgIdlTest, NavStateFromFastCdrDecodesToEveryValue) {

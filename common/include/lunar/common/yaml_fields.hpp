@@ -7,6 +7,8 @@
 
 #include <cmath>
 #include <cstdint>
+#include <filesystem>
+#include <fstream>
 #include <limits>
 #include <optional>
 #include <set>
@@ -45,6 +47,22 @@ inline std::string one_line(const std::string& s) {
     }
   }
   return out;
+}
+
+/// The whole text of a configuration file for its parser; a ConfigError "PATH: cannot open the
+/// WHAT" when it does not open, or names a folder (which opens, and reads empty).
+inline std::string read_file(const std::string& path, const std::string& what) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) {
+    throw ConfigError(path + ": cannot open the " + what + ": it is a folder");
+  }
+  std::ifstream in(path);
+  if (!in) {
+    throw ConfigError(path + ": cannot open the " + what);
+  }
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
 }
 
 /// Reads one YAML mapping, checking every field's type and range, and rejecting unknown keys.

@@ -44,6 +44,7 @@ struct RecordingSegment {
   std::uint64_t samples = 0;       ///< complete: the samples its digest covers
   std::uint64_t gaps = 0;          ///< complete: samples missing by sequence number inside it
   std::uint64_t before_first = 0;  ///< what its writers sent before it started (earlier segments or lost)
+  std::uint64_t non_finite = 0;    ///< complete: its samples with a NaN or an infinity (recorded, counted)
 };
 
 struct RunSummary {
@@ -65,6 +66,7 @@ struct RunSummary {
   std::string digest;                      ///< combined digest of every recorded stream ("" without monitor)
   std::uint64_t samples = 0;               ///< samples recorded by the monitor
   std::uint64_t gaps = 0;                  ///< samples the monitor found missing (header.seq gaps)
+  std::uint64_t non_finite = 0;            ///< samples the monitor recorded with a NaN or an infinity in them
   std::string message;                     ///< one line for people: what happened
   std::vector<ServiceDeath> deaths;        ///< every service that died before STOP, in order
   std::vector<RecordingSegment> segments;  ///< multi-process runs with a monitor

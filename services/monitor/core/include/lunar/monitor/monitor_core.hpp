@@ -5,10 +5,12 @@
 
 #include <cstdint>
 #include <map>
+#include <span>
 #include <string>
 #include <vector>
 
 #include "lunar/common/digest.hpp"
+#include "lunar/monitor/omgidl.hpp"
 
 namespace lunar::monitor {
 
@@ -24,6 +26,10 @@ struct StreamStats {
   std::uint64_t before_first = 0;
   std::uint32_t last_seq = 0;
   std::int64_t last_sim_time_ns = 0;
+  /// Samples with a NaN or an infinity in a float or double member: recorded as they came (a
+  /// recorder keeps what was sent), counted here; what the monitor derives (the trajectory, the
+  /// reference) skips them.
+  std::uint64_t non_finite = 0;
   Digest digest;
 };
 
@@ -32,21 +38,43 @@ class StreamTracker {
   /// joined_mid_run: the recorder started after the writers (a restart): what a writer sent
   /// before its first sample here is before_first, not a gap.
   explicit StreamTracker(bool joined_mid_run = false) : joined_mid_run_(joined_mid_run) {}
-  /// Records one sample of topic from source with header seq and its serialized bytes.
+  /// Records one sample of topic from source with header seq and its serialized bytes; finite:
+  /// whether every float and double of it is (NonFiniteCheck), else it counts as non_finite.
   void add(const std::string& topic, const std::string& source, std::uint32_t seq, std::int64_t sim_time_ns,
-           const std::uint8_t* bytes, std::size_t size);
+           const std::uint8_t* bytes, std::size_t size, bool finite = true);
   /// Streams keyed "topic/source".
   const std::map<std::string, StreamStats>& streams() const { return streams_; }
   std::uint64_t total_gaps() const;
   std::uint64_t total_samples() const;
   /// The sum of before_first over every stream.
   std::uint64_t total_before_first() const;
+  /// The sum of non_finite over every stream.
+  std::uint64_t total_non_finite() const;
   /// One digest over every stream (in key order), for comparing runs in one line.
   std::string combined_digest() const;
 
  private:
   bool joined_mid_run_;
   std::map<std::string, StreamStats> streams_;
+};
+
+/// Finds a NaN or an infinity in the CDR samples of one IDL struct: every float and double member,
+/// array elements one by one.
+class NonFiniteCheck {
+ public:
+  /// type_name of schema ("lunar::msg::TruthState"); throws std::invalid_argument when the schema
+  /// has no such struct or cannot decode it.
+  NonFiniteCheck(omgidl::Schema schema, std::string type_name);
+  /// The column name of the first non-finite value of the sample ("r_I_m[2] = nan"), "" when every
+  /// value is finite; a sample that does not decode: "does not decode: " and why.
+  std::string first_non_finite(std::span<const std::uint8_t> cdr);
+
+ private:
+  omgidl::Schema schema_;
+  std::string type_name_;
+  std::vector<std::string> columns_;
+  std::vector<std::size_t> floating_;
+  std::vector<std::string> values_;
 };
 
 /// Liveness of processes from their heartbeats.

@@ -49,6 +49,11 @@ class Schema {
   /// False and *error on unknown type.
   bool columns(std::string_view type_name, std::vector<std::string>& out, std::string* error) const;
 
+  /// The columns (indices into columns()) of the struct's float and double members (array elements
+  /// one by one; the elements of a sequence are inside its one column, not listed). False and
+  /// *error on unknown type.
+  bool floating_columns(std::string_view type_name, std::vector<std::size_t>& out, std::string* error) const;
+
   /// Decodes one CDR message (starting with its 4-byte encapsulation header: CDR_BE 00 00, CDR_LE 00 01,
   /// and XCDR2 PLAIN_CDR2 00 06 / 00 07 for final types, where 8-byte types align to 4 and arrays and
   /// sequences of strings, structs or sequences carry a DHEADER) into one string per column
