@@ -65,8 +65,9 @@ endif()
 # The ci preset (the sanitizers at -O1): the sources whose speed no test depends on are compiled at
 # -O0, still under ASan + UBSan: the live server (bound by its sockets; Boost.Beast's templates
 # optimised under ASan took 156 s of a fresh-clone build, -O0 half) and test bodies of parsing,
-# protocol and planning, whose work is in the libraries they call. Each is compiled again, at -O3
-# with every warning, by the flight or release build.
+# protocol and planning, whose work is in the libraries they call. They lose the warnings that need
+# optimisation (-Wmaybe-uninitialized, -Wnull-dereference) here; the flight build keeps them for the
+# live server and bench_core_test, the release preset (deploy/bench.sh) for all.
 if(LUNAR_SANITIZE AND CMAKE_BUILD_TYPE STREQUAL "RelWithDebInfo")
   set_property(SOURCE services/monitor/live/live_server.cpp TARGET_DIRECTORY lunar_live APPEND PROPERTY COMPILE_OPTIONS -O0)
   if(LUNAR_BUILD_TESTS)

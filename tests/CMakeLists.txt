@@ -15,10 +15,11 @@ set(LUNAR_FLIGHT_BIN_DIR "" CACHE PATH "release binaries for the long flights (e
 # lunar_add_test(NAME name SOURCES ... LIBS ... LABEL unit|integration [FLIGHT_TESTS filter])
 # FLIGHT_TESTS: the executable's long in-process flights (a gtest filter: names joined by ':'). With
 # a flight build (LUNAR_FLIGHT_BIN_DIR, above) they run on its optimised executable of the same name
-# as flight.<suite>.<test> (about 6x faster than under ASan + UBSan, which find nothing in them that
-# the flights kept here do not reach: each kind of flight keeps one here), and this build runs the
-# others; without a flight build this build runs them all. The flight preset builds the executable
-# (CMakePresets.json, tests/integration/flight_build.sh).
+# as flight.<suite>.<test> (about 6x faster than under ASan + UBSan; the flights kept here run the
+# same code paths but for the scenario's numbers), and this build runs the others; without a flight
+# build this build runs them all. The flight preset builds the executable (CMakePresets.json,
+# tests/integration/flight_build.sh, which fails when it had to rebuild one of them: the flight.*
+# tests are listed when ctest starts).
 function(lunar_add_test)
   cmake_parse_arguments(ARG "" "NAME;LABEL;FLIGHT_TESTS" "SOURCES;LIBS" ${ARGN})
   add_executable(${ARG_NAME} ${ARG_SOURCES})

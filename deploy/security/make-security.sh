@@ -6,8 +6,9 @@
 #                            identity CA (NAME: bench monitor plant imu guidance can-bridge)
 #   governance.xml/.p7s      the domain's rules (every domain of the bench, 0-232): no unauthenticated
 #                            participant, join access control, endpoint discovery (SEDP) and
-#                            liveliness encrypted, every RTPS message after authentication signed,
-#                            every topic's data and metadata encrypted, read and write access control
+#                            liveliness encrypted, every topic's data and metadata encrypted
+#                            (each submessage authenticated too), no RTPS-message protection (below),
+#                            read and write access control
 #                            on every topic. Participant announcements (SPDP) and the authentication
 #                            handshake stay in the clear, as DDS Security has them: a stranger sees
 #                            that participants exist (names, GUIDs), not their topics or data.
@@ -119,7 +120,13 @@ for ca in identity permissions; do
     -addext "keyUsage=critical,keyCertSign,cRLSign,digitalSignature"
 done
 
-# The governance: one rule for every domain of the bench.
+# The governance: one rule for every domain of the bench. No rtps_protection: Debian's Fast DDS 2.9.1
+# (built with statistics and assertions) encodes a protected RTPS message without keeping room for
+# the statistics submessage it then appends (RTPSMessageGroup::send, "TODO Control message size if
+# it will be encrypted"), and a nearly full message aborts the sender: the flight computer died so in
+# a fresh-clone CI run (add_statistics_submessage: Assertion `msg->max_size >= msg->length +
+# statistics_submessage_length' failed). Every submessage is still encrypted and authenticated by
+# the discovery, liveliness, metadata and data protection.
 cat > governance.xml <<'XML'
 <?xml version="1.0" encoding="UTF-8"?>
 <dds xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance"
@@ -131,7 +138,7 @@ cat > governance.xml <<'XML'
       <enable_join_access_control>true</enable_join_access_control>
       <discovery_protection_kind>ENCRYPT</discovery_protection_kind>
       <liveliness_protection_kind>ENCRYPT</liveliness_protection_kind>
-      <rtps_protection_kind>SIGN</rtps_protection_kind>
+      <rtps_protection_kind>NONE</rtps_protection_kind>
       <topic_access_rules>
         <topic_rule>
           <topic_expression>*</topic_expression>

@@ -122,13 +122,13 @@ assert a["digest"] == b["digest"], (a["digest"], b["digest"])
 print(f"run 0000 in a --secure campaign: the same touchdown and digest {b['digest']}")
 PY
 # --resume keeps a finished flight only under the same security: either way round, exit 2, one line
-for pair in "secure:" "smoke:--secure"; do
-  dir=${pair%%:*} flag=${pair#*:}
+for case in "secure::with --secure; give --secure again" "smoke:--secure:without --secure; resume without it"; do
+  IFS=: read -r dir flag said <<< "$case"
   rc=0
   "$BIN/lunar-bench" campaign "$CAMPAIGN" --out "$WORK/$dir" --resume $flag --domain-base "$base" --quiet \
     > "$WORK/mixed.out" 2>&1 || rc=$?
   [ "$rc" = 2 ] && [ "$(wc -l < "$WORK/mixed.out")" = 1 ] &&
-    grep -q "^lunar-bench campaign: --resume: run 0000 was flown with" "$WORK/mixed.out" ||
+    grep -q "^lunar-bench campaign: --resume: run 0000 was flown $said (or" "$WORK/mixed.out" ||
     fail "--resume ${flag:-without --secure} of the $dir campaign: exit $rc, $(cat "$WORK/mixed.out")"
 done
 

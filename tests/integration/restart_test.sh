@@ -105,18 +105,20 @@ scenario monitor-fail 100 monitor 'restart:
 '
 # The four fly at once, each on its own domain: most of such a run is the wait of the services that
 # wrote to the dead one for its participant's lease to run out (10 s) before they leave, not CPU.
-declare -A fly_pid
+# All four are waited for before any is judged, so none is left running when one fails (each is
+# bounded by its timeout of 300 s).
+pids=()
 i=0
 for svc in monitor-fail plant imu guidance; do
   [ "$svc" = monitor-fail ] || scenario "$svc" 100 "$svc"
   i=$((i + 1))
   fly_at "$svc" "$(pick_domain $((17 + i)))" &
-  fly_pid[$svc]=$!
+  pids+=($!)
 done
+wait "${pids[@]}"
 for svc in monitor-fail plant imu guidance; do
   name=$svc
   victim=${svc%-fail}
-  wait "${fly_pid[$svc]}" || fail "$name: the bench did not run"
   fly_checked "$name"
   [ "$rc" = 3 ] || { cat "$WORK/$name.log"; fail "$name: exit $rc (3 expected)"; }
   /usr/bin/python3 - "$WORK/$name/run.json" "$victim" <<'PY' || fail "$name killed"

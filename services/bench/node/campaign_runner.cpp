@@ -702,6 +702,24 @@ int run_campaign(const CampaignOptions& given) {
     return kExitBadInput;
   }
 
+  // --resume keeps a finished flight only under the same security: a campaign is flown all plain or
+  // all secured, never half and half without saying so. Checked before anything in OUT changes. (An
+  // --inprocess campaign's runs fly without DDS: --secure is for its multi-process re-flights.)
+  if (opts.resume) {
+    const bool secure_runs = opts.secure && !opts.inprocess;
+    for (const RunPlan& p : plans) {
+      const fs::path d = out / "runs" / p.id;
+      if (const nlohmann::json flown = read_json(d / "run.json"); read_json(d / "result.json").is_object() &&
+                                                                  flown.is_object() &&
+                                                                  flown.value("secure", false) != secure_runs) {
+        std::cerr << "lunar-bench campaign: --resume: run " << p.id << " was flown "
+                  << (secure_runs ? "without --secure; resume without it" : "with --secure; give --secure again")
+                  << " (or fly the campaign into another --out)\n";
+        return kExitBadInput;
+      }
+    }
+  }
+
   // Every run's folder: its scenario (and flight overlay), checked whole before any run flies.
   std::vector<RunResult> results(plans.size());
   std::vector<bool> finished(plans.size(), false);
@@ -714,15 +732,6 @@ int run_campaign(const CampaignOptions& given) {
                       (p.flight_yaml.empty() || read_text(d / "flight.yaml") == p.flight_yaml);
     if (opts.resume && same) {
       const nlohmann::json r = read_json(d / "result.json");
-      // A finished flight is kept only under the same security: a campaign is flown all plain or all
-      // secured, never half and half without saying so.
-      if (const nlohmann::json flown = read_json(d / "run.json");
-          r.is_object() && flown.is_object() && flown.value("secure", false) != opts.secure) {
-        std::cerr << "lunar-bench campaign: --resume: run " << p.id << " was flown "
-                  << (opts.secure ? "without --secure; resume without it" : "with --secure; give --secure again")
-                  << " (or fly the campaign into another --out)\n";
-        return kExitBadInput;
-      }
       if (r.is_object()) {
         try {
           results[static_cast<std::size_t>(p.index)] = result_from_json(r);

@@ -55,20 +55,26 @@ NonFiniteCheck::NonFiniteCheck(omgidl::Schema schema, std::string type_name)
   }
 }
 
-std::string NonFiniteCheck::first_non_finite(std::span<const std::uint8_t> cdr) {
+NonFiniteCheck::Result NonFiniteCheck::check(std::span<const std::uint8_t> cdr, std::string* what) {
   std::string error;
   if (!schema_.decode(type_name_, cdr, values_, &error)) {
-    return "does not decode: " + error;
+    if (what != nullptr) {
+      *what = error;
+    }
+    return Result::kUndecodable;
   }
   for (const std::size_t c : floating_) {
     const std::string& v = values_[c];
     // std::to_chars: "nan", "-nan", "inf", "-inf"; every finite value starts with a digit or '-' digit
     const std::size_t i = !v.empty() && v[0] == '-' ? 1 : 0;
     if (i < v.size() && (v[i] == 'n' || v[i] == 'i')) {
-      return columns_[c] + " = " + v;
+      if (what != nullptr) {
+        *what = columns_[c] + " = " + v;
+      }
+      return Result::kNonFinite;
     }
   }
-  return "";
+  return Result::kFinite;
 }
 
 std::uint64_t StreamTracker::total_gaps() const {

@@ -97,16 +97,21 @@ struct TypedChannel : Channel {
           on_live(s, i < sources.size() ? sources[i] : 0, static_cast<std::int64_t>(rx));
         }
       }
+      std::string what;
+      const NonFiniteCheck::Result checked = finite_check.check(bytes, &what);
+      if (checked != NonFiniteCheck::Result::kFinite && ++flagged <= kFlaggedLogged) {
+        spdlog::warn("{} seq {} from {}: {}: recorded, {}{}", dds::TopicTraits<T>::kName, s.header().seq(),
+                     s.header().source().to_string(), what,
+                     checked == NonFiniteCheck::Result::kNonFinite
+                         ? (in_digest ? "counted as non-finite" : "not a data stream: not counted")
+                         : "does not decode with its own schema: not checked",
+                     flagged == kFlaggedLogged ? " (the next ones of this topic are not logged)" : "");
+      }
       if (in_digest) {
         tap.sim_time_ns = std::max(tap.sim_time_ns, t);
-        const std::string bad = finite_check.first_non_finite(bytes);
-        if (!bad.empty() && ++non_finite <= kNonFiniteLogged) {
-          spdlog::warn("{} seq {} from {}: {}: recorded, counted as non-finite{}", dds::TopicTraits<T>::kName,
-                       s.header().seq(), s.header().source().to_string(), bad,
-                       non_finite == kNonFiniteLogged ? " (the next ones of this topic are only counted)" : "");
-        }
         tracker.add(dds::TopicTraits<T>::kName, s.header().source().to_string(), s.header().seq(),
-                    s.header().sim_time_ns(), bytes.data(), bytes.size(), bad.empty());
+                    s.header().sim_time_ns(), bytes.data(), bytes.size(),
+                    checked != NonFiniteCheck::Result::kNonFinite);
       }
       if (observe) {
         observe(s);
@@ -123,9 +128,9 @@ struct TypedChannel : Channel {
   std::uint16_t channel_id = 0;
   bool in_digest;
   LiveTap& tap;
-  NonFiniteCheck finite_check;  ///< NaN and infinity, counted by the tracker
-  std::uint64_t non_finite = 0;
-  static constexpr std::uint64_t kNonFiniteLogged = 5;  ///< per topic; the rest are counted only
+  NonFiniteCheck finite_check;  ///< NaN and infinity: counted by the tracker (data streams), logged
+  std::uint64_t flagged = 0;    ///< samples of this topic with a NaN or an infinity, or that do not decode
+  static constexpr std::uint64_t kFlaggedLogged = 5;  ///< per topic; the rest are not logged
   std::uint32_t live_id = 0;
   std::function<void(const T&)> observe;  ///< called for every sample after it is recorded
   /// Called for every sample after it went to the live stream: its writer's wall time of writing

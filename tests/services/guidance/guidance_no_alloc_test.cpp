@@ -83,6 +83,11 @@ TEST(GuidanceNoAllocTest, TheNumericalPredictorAllocatesNothingEither) {
 }
 
 TEST(GuidanceNoAllocTest, PitchedBrakingAllocatesNothing) {
+  // This one flies on the flight build too (FLIGHT_TESTS), whose counter interposes instead of
+  // hooking: its positive control first, so a counter that sees nothing cannot pass it.
+  for (const auto& [function, moved] : test::count_each_allocation_function()) {
+    ASSERT_GE(moved, 1) << function << " was not counted (" << test::counting_method() << ")";
+  }
   const Scenario sc = load_scenario(std::string(LUNAR_SOURCE_DIR) + "/deploy/scenarios/descent-orbit-perilune.yaml");
   const CountingHook f = fly(sc);
   EXPECT_EQ(f.allocations, 0);

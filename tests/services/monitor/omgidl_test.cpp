@@ -270,8 +270,8 @@ TEST(OmgIdlTest, TruthStateFromFastCdrDecodesToEveryValue) {
 
 // GIVEN real TruthState and ImuSample samples from Fast CDR WHEN the monitor checks them for NaN and
 // infinity THEN a finite one passes (a string "inf" and integer members are not floating), and the
-// first non-finite float or double member is named with its value; an unknown type is refused, a
-// truncated sample is said not to decode.
+// first non-finite float or double member is named with its value; an unknown type is refused; a
+// truncated sample is said not to decode (not counted as non-finite).
 TEST(OmgIdlTest, NonFiniteCheckNamesTheFirstNaNOrInfinity) {
   const Schema truth = parsed(recorded(msg::idl::k_truth));
   std::vector<std::size_t> floating;
@@ -289,25 +289,32 @@ TEST(OmgIdlTest, NonFiniteCheckNamesTheFirstNaNOrInfinity) {
     EXPECT_EQ(names.count(f), 0u) << f;
   }
 
+  using R = NonFiniteCheck::Result;
   NonFiniteCheck check(truth, "lunar::msg::TruthState");
+  std::string what = "untouched";
   msg::TruthState t;
   t.vehicle("inf");
   t.r_I_m({1737400.0, 2.0, 3.0});
   t.interval_start_ns(std::numeric_limits<std::int64_t>::min());
-  EXPECT_EQ(check.first_non_finite(dds::serialize(t)), "");
+  EXPECT_EQ(check.check(dds::serialize(t), &what), R::kFinite);
+  EXPECT_EQ(what, "untouched");
   t.v_I_mps({0.0, std::numeric_limits<double>::quiet_NaN(), 0.0});
-  EXPECT_EQ(check.first_non_finite(dds::serialize(t)), "v_I_mps[1] = nan");
+  EXPECT_EQ(check.check(dds::serialize(t), &what), R::kNonFinite);
+  EXPECT_EQ(what, "v_I_mps[1] = nan");
   t.r_I_m({1737400.0, 2.0, -std::numeric_limits<double>::infinity()});
-  EXPECT_EQ(check.first_non_finite(dds::serialize(t)), "r_I_m[2] = -inf");  // the first in member order
+  EXPECT_EQ(check.check(dds::serialize(t), &what), R::kNonFinite);
+  EXPECT_EQ(what, "r_I_m[2] = -inf");  // the first in member order
   std::vector<std::uint8_t> cut = dds::serialize(t);
   cut.resize(cut.size() / 2);
-  EXPECT_EQ(check.first_non_finite(cut).rfind("does not decode: byte ", 0), 0u) << check.first_non_finite(cut);
+  EXPECT_EQ(check.check(cut, &what), R::kUndecodable);  // not checked, and not taken for a NaN
+  EXPECT_EQ(what.rfind("byte ", 0), 0u) << what;
 
   NonFiniteCheck imu(parsed(recorded(msg::idl::k_sensors)), "lunar::msg::ImuSample");
   msg::ImuSample s;
-  EXPECT_EQ(imu.first_non_finite(dds::serialize(s)), "");
+  EXPECT_EQ(imu.check(dds::serialize(s), nullptr), R::kFinite);
   s.dtheta_B_rad({0.0, 0.0, std::numeric_limits<double>::infinity()});
-  EXPECT_EQ(imu.first_non_finite(dds::serialize(s)), "dtheta_B_rad[2] = inf");
+  EXPECT_EQ(imu.check(dds::serialize(s), &what), R::kNonFinite);
+  EXPECT_EQ(what, "dtheta_B_rad[2] = inf");
   EXPECT_THROW(NonFiniteCheck(truth, "lunar::msg::Nope"), std::invalid_argument);
 }
 

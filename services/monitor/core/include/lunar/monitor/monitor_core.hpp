@@ -62,12 +62,14 @@ class StreamTracker {
 /// array elements one by one.
 class NonFiniteCheck {
  public:
+  enum class Result { kFinite, kNonFinite, kUndecodable };
+
   /// type_name of schema ("lunar::msg::TruthState"); throws std::invalid_argument when the schema
-  /// has no such struct or cannot decode it.
+  /// has no such struct.
   NonFiniteCheck(omgidl::Schema schema, std::string type_name);
-  /// The column name of the first non-finite value of the sample ("r_I_m[2] = nan"), "" when every
-  /// value is finite; a sample that does not decode: "does not decode: " and why.
-  std::string first_non_finite(std::span<const std::uint8_t> cdr);
+  /// kNonFinite: *what is the first non-finite value's column and value ("r_I_m[2] = nan");
+  /// kUndecodable (the sample does not decode with the schema: not checked): *what is why.
+  Result check(std::span<const std::uint8_t> cdr, std::string* what);
 
  private:
   omgidl::Schema schema_;
