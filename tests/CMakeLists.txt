@@ -261,9 +261,11 @@ lunar_add_flight_test(NAME campaign SCRIPT campaign_test.sh TIMEOUT 900 PROCESSO
 lunar_add_flight_test(NAME stall SCRIPT stall_test.sh TIMEOUT 400)
 # A service killed (SIGKILL, a kill_service fault) in a lockstep flight: seen within a second and
 # named; the monitor restarted into a second recording segment and the descent landed; the
-# monitor with the restart policy fail, the plant, the sensor emulator, the flight computer: the
-# run failed naming it, exit 3.
-lunar_add_flight_test(NAME restart SCRIPT restart_test.sh TIMEOUT 600)
+# sensor emulator restarted twice mid-burn (the plant's replay) and the descent landed with the
+# uninterrupted run's end state; the monitor and the sensor emulator with the restart policy fail,
+# the plant, the flight computer: the run failed naming it, exit 3. Both processors: a whole
+# descent and its in-process reference fly beside the four killed runs.
+lunar_add_flight_test(NAME restart SCRIPT restart_test.sh TIMEOUT 600 PROCESSORS 2)
 # DDS Security (lunar-bench run --secure): an intruder without a certificate, or with another
 # CA's, discovers no bench topic and cannot abort the descent (it can without --secure); the same
 # digest as the plain run; a service without the permission to publish a topic cannot.

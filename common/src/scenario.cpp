@@ -196,14 +196,15 @@ Scenario parse_scenario_unguarded(const std::string& yaml_text, const std::strin
   {
     Section s = top.sub("restart");
     sc.restart.monitor = s.text("monitor", "restart", {"restart", "fail"}) == "restart";
-    // Only the recorder restarts so far; a death of the others ends the run (said here, so a
-    // scenario never believes it asked for more).
-    for (const char* service : {"plant", "imu", "guidance", "can-bridge"}) {
+    sc.restart.imu = s.text("imu", "restart", {"restart", "fail"}) == "restart";
+    // The recorder and the sensor emulator restart so far; a death of the others ends the run
+    // (said here, so a scenario never believes it asked for more).
+    for (const char* service : {"plant", "guidance", "can-bridge"}) {
       if (const std::string v = s.text(service, "fail"); v != "fail") {
-        s.fail(s.field(service), v, "must be fail (only the monitor restarts so far)");
+        s.fail(s.field(service), v, "must be fail (only the monitor and the imu restart so far)");
       }
     }
-    // (each restart takes a participant id of its own: kRestartParticipantIdBase + 1 to 10)
+    // (each restart takes a participant id of its own: at most 19 in one run, the bench says)
     const double n = s.number("max_restarts", sc.restart.max_restarts, 0.0, 10.0);
     if (n != std::floor(n)) {
       s.fail(s.field("max_restarts"), fmt_number(n), "must be a whole number");

@@ -61,7 +61,7 @@ pubs() {
   case $1 in
     bench) echo "$T/BenchControl $T/HandoverState" ;;
     monitor) echo "$T/BenchControl $T/Heartbeat" ;;
-    plant) echo "$T/SimClock $T/TruthState $T/progress/TruthState $T/TouchdownReport $T/Heartbeat" ;;
+    plant) echo "$T/SimClock $T/TruthState $T/progress/TruthState $T/replay/TruthState $T/TouchdownReport $T/Heartbeat" ;;
     imu) echo "$T/ImuSample $T/AltimeterSample $T/VelocimeterSample $T/Heartbeat" ;;
     guidance) echo "$T/ThrustCommand $T/NavState $T/GuidanceStatus $T/progress/GuidanceStatus $T/Heartbeat" ;;
     can-bridge) echo "$T/ThrustCommand $T/NavState $T/GuidanceStatus $T/progress/GuidanceStatus $T/CanBridgeStats $T/Heartbeat" ;;
@@ -74,7 +74,7 @@ subs() {
       echo "$T/SimClock $T/TruthState $T/ImuSample $T/AltimeterSample $T/VelocimeterSample $T/ThrustCommand" \
         "$T/NavState $T/GuidanceStatus $T/TouchdownReport $T/BenchControl $T/HandoverState $T/Heartbeat $T/CanBridgeStats" ;;
     plant) echo "$T/ThrustCommand $T/ImuSample $T/BenchControl" ;;
-    imu) echo "$T/TruthState $T/BenchControl" ;;
+    imu) echo "$T/TruthState $T/replay/TruthState $T/BenchControl" ;;
     guidance | can-bridge) echo "$T/ImuSample $T/AltimeterSample $T/VelocimeterSample $T/HandoverState $T/BenchControl" ;;
   esac
 }

@@ -1,4 +1,4 @@
-add_library(lunar_imu_core STATIC core/imu_core.cpp core/error_model.cpp)
+add_library(lunar_imu_core STATIC core/imu_core.cpp core/error_model.cpp core/resume.cpp)
 target_include_directories(lunar_imu_core PUBLIC core/include)
 target_link_libraries(lunar_imu_core PUBLIC lunar::common Eigen3::Eigen PRIVATE lunar_warnings)
 

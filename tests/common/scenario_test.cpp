@@ -4,6 +4,7 @@
 
 #include <string>
 
+#include "../support/config_error.hpp"
 #include "lunar/common/errors.hpp"
 
 namespace lunar {
@@ -111,8 +112,11 @@ TEST(ScenarioTest, AKillServiceFaultAndTheRestartPolicyAreRead) {
             "test.yaml: faults[0].service = <missing>: kill_service needs the service to kill");
   EXPECT_EQ(error_of("faults:\n  - {type: kill_service, service: bench, t_s: 3}\n"),
             "test.yaml: faults[0].service = bench: must be one of can-bridge, guidance, imu, monitor, plant");
-  EXPECT_EQ(error_of("restart: {imu: restart}\n"),
-            "test.yaml: restart.imu = restart: must be fail (only the monitor restarts so far)");
+  EXPECT_TRUE(defaults.restart.imu);
+  EXPECT_FALSE(parse_scenario(with_flight("restart: {imu: fail}\n"), "x.yaml").restart.imu);
+  EXPECT_EQ(error_of("restart: {imu: again}\n"), "test.yaml: restart.imu = again: must be one of fail, restart");
+  EXPECT_EQ(error_of("restart: {guidance: restart}\n"),
+            "test.yaml: restart.guidance = restart: must be fail (only the monitor and the imu restart so far)");
   EXPECT_EQ(error_of("restart: {monitor: again}\n"),
             "test.yaml: restart.monitor = again: must be one of fail, restart");
   EXPECT_EQ(error_of("restart: {max_restarts: 1.5}\n"),
@@ -156,12 +160,8 @@ TEST(ScenarioTest, MissingFileIsAConfigError) {
 // THEN it is refused as a folder, not read as an empty scenario.
 TEST(ScenarioTest, AFolderIsRefusedAsAFolder) {
   const std::string dir = std::string(LUNAR_SOURCE_DIR) + "/deploy/scenarios";
-  try {
-    (void)load_scenario(dir);
-    FAIL() << "a folder was loaded as a scenario";
-  } catch (const ConfigError& e) {
-    EXPECT_EQ(std::string(e.what()), dir + ": cannot open the scenario file: it is a folder");
-  }
+  EXPECT_EQ(test::config_error_of([&] { return load_scenario(dir); }),
+            dir + ": cannot open the scenario file: it is a folder");
 }
 
 }  // namespace

@@ -66,6 +66,7 @@ wait \$child
 SH
 chmod +x "$WORK/bin-kill/lunar-imu"
 sed -e 's/^duration_s: 20/duration_s: 600/' -e "s|^flight: ../flight/|flight: $HERE/flight/|" "$SC" > "$WORK/long.yaml"
+printf 'restart:\n  imu: fail  # (a killed sensor emulator is restarted by default: integration.restart)\n' >> "$WORK/long.yaml"
 shm_before_kill=$(ls /dev/shm | sort)
 rc=0
 timeout 120 "$BIN/lunar-bench" run "$WORK/long.yaml" --quiet --domain "$(pick_domain 3)" --bin-dir "$WORK/bin-kill" \

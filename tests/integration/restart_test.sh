@@ -9,8 +9,15 @@
 #      no gap, the second segment's start after them with no gap to touchdown, and what neither
 #      holds (the samples written while no recorder ran) is counted;
 #   2. the monitor with `restart: {monitor: fail}`: the run ends failed naming it, exit 3;
-#   3. the plant, the sensor emulator and the flight computer (policy fail): the run ends failed
-#      naming the dead service, exit 3, and the monitor's recording is complete.
+#   3. the sensor emulator (policy restart, the default), killed twice mid-burn: each time
+#      restarted with --resume, it answers the plant's replay of the truth after the flight
+#      computer's last command, and the descent lands with the very end state of the same
+#      scenario flown uninterrupted in process (ideal sensors: the restarted emulator's samples
+#      are the killed one's); the recording's sensor streams have no gap, and the few samples
+#      both emulators sent are the flight computer's only rejections;
+#   4. the plant, the sensor emulator with `restart: {imu: fail}` and the flight computer (policy
+#      fail): the run ends failed naming the dead service, exit 3, and the monitor's recording is
+#      complete.
 # Nothing is left running after any of them.
 #   tests/integration/restart_test.sh BIN_DIR WORK SOURCE_DIR
 source "$(dirname "$0")/lib.sh"
@@ -99,24 +106,78 @@ print(f"monitor killed at sim t = {d['sim_time_s']:.1f} s, seen {d['detected_aft
 PY
 pass "monitor killed mid-run: restarted, a second segment, landed: $(tail -1 "$WORK/monitor-restart.log")"
 
-# 2. the monitor with the restart policy fail; 3. the others (policy fail)
+# 2. the monitor with the restart policy fail; 3. the sensor emulator restarted twice, and its
+# uninterrupted reference in process; 4. the others (policy fail)
 scenario monitor-fail 100 monitor 'restart:
   monitor: fail
 '
-# The four fly at once, each on its own domain: most of such a run is the wait of the services that
-# wrote to the dead one for its participant's lease to run out (10 s) before they leave, not CPU.
-# All four are waited for before any is judged, so none is left running when one fails (each is
-# bounded by its timeout of 300 s).
+scenario imu-restart 300 imu '  - {type: kill_service, service: imu, t_s: 600}
+'
+scenario imu-fail 100 imu 'restart:
+  imu: fail
+'
+sed -e "s|^flight: ../flight/|flight: $SRC/deploy/flight/|" "$SRC/deploy/scenarios/nominal.yaml" > "$WORK/reference.yaml"
+timeout 300 "$BIN/lunar-bench" run "$WORK/reference.yaml" --inprocess --quiet --out "$WORK/reference" \
+  --json "$WORK/reference.json" > "$WORK/reference.log" 2>&1 &
+reference=$!
+# The five fly at once, each on its own domain, beside the reference: the imu restart is a whole
+# descent; of each of the four others, most is the wait of the services that wrote to the dead one
+# for its participant's lease to run out (10 s) before they leave, not CPU. All are waited for
+# before any is judged, so none is left running when one fails (each is bounded by its timeout of
+# 300 s).
 pids=()
 i=0
-for svc in monitor-fail plant imu guidance; do
-  [ "$svc" = monitor-fail ] || scenario "$svc" 100 "$svc"
+for svc in monitor-fail imu-restart plant imu-fail guidance; do
+  [ -f "$WORK/$svc.yaml" ] || scenario "$svc" 100 "$svc"
   i=$((i + 1))
   fly_at "$svc" "$(pick_domain $((17 + i)))" &
   pids+=($!)
 done
 wait "${pids[@]}"
-for svc in monitor-fail plant imu guidance; do
+wait "$reference" || { cat "$WORK/reference.log"; fail "the uninterrupted reference (in process) did not land"; }
+
+# 3. the sensor emulator, killed at 300 s and 600 s of the braking burn
+fly_checked imu-restart
+[ "$rc" = 0 ] || { cat "$WORK/imu-restart.log"; fail "imu restart: exit $rc (0 expected)"; }
+D=$WORK/imu-restart/out
+[ "$(grep -c "lunar-imu (pid [0-9]*) died with exit code 137 (signal 9).*restarted as pid.*resuming from the plant's replay" \
+  "$WORK/imu-restart.log")" = 2 ] || fail "the two deaths and restarts are not in the log: $(grep -i imu "$WORK/imu-restart.log")"
+[ "$(grep -c "a restarted sensor emulator joined: replayed [1-9][0-9]* truth samples" "$D/logs/plant.log")" = 2 ] ||
+  fail "the plant did not replay twice: $(grep -i replay "$D/logs/plant.log")"
+[ "$(grep -c "resuming at the plant's truth seq" "$D/logs/imu.log")" = 2 ] ||
+  fail "the emulator did not resume twice: $(grep -i resum "$D/logs/imu.log")"
+"$BIN/lunar-monitor" export "$D/recording.mcap" --topic lunar/GuidanceStatus --csv "$WORK/imu-status.csv" ||
+  fail "no GuidanceStatus exported from the imu restart's recording"
+/usr/bin/python3 - "$WORK/imu-restart/run.json" "$WORK/reference.json" "$D/digest.json" "$WORK/imu-status.csv" <<'PY' ||
+import csv, json, sys
+run, ref, digest = (json.load(open(p)) for p in sys.argv[1:4])
+assert run["verdict"] == "landed", run["verdict"]
+deaths = run["service_deaths"]
+assert [d["service"] for d in deaths] == ["imu", "imu"] and all(d["action"] == "restarted" for d in deaths), deaths
+assert all(0 <= d["detected_after_s"] < 1.0 and d["new_pid"] > 0 for d in deaths), deaths
+assert 300 <= deaths[0]["sim_time_s"] < 400 and 600 <= deaths[1]["sim_time_s"] < 700, deaths
+assert deaths[1]["pid"] == deaths[0]["new_pid"], deaths  # the second kill hit the restarted one
+# the descent went on as if nothing happened: the uninterrupted run's end state, to the bit
+assert run["end"] == ref["end"], (run["end"], ref["end"])
+streams = digest["streams"]
+overlap = 0
+for topic in ("ImuSample", "AltimeterSample", "VelocimeterSample"):
+    st = streams[f"lunar/{topic}/imu"]
+    assert st["first_seq"] == 1 and st["gaps"] == 0, (topic, st)
+    overlap += st["out_of_order"]  # sent by the killed emulator and again by the restarted one
+rows = list(csv.DictReader(open(sys.argv[4])))
+rejected = int(rows[-1]["rejected_samples"])
+# each restart repeats at most what the killed one sent after the last command: one guidance
+# period (4 IMU samples, an altimeter and a velocimeter sample)
+assert rejected <= overlap <= 12, (rejected, overlap)
+print(f"imu killed at sim t = {deaths[0]['sim_time_s']:.1f} s and {deaths[1]['sim_time_s']:.1f} s, seen "
+      f"{deaths[0]['detected_after_s'] * 1e3:.0f} and {deaths[1]['detected_after_s'] * 1e3:.0f} ms after the SIGKILL; "
+      f"landed with the uninterrupted end state; {overlap} samples sent twice, {rejected} rejected by the flight computer")
+PY
+  fail "imu restart"
+pass "sensor emulator killed twice mid-burn: resumed from the plant's replay, landed as uninterrupted: $(tail -1 "$WORK/imu-restart.log")"
+
+for svc in monitor-fail plant imu-fail guidance; do
   name=$svc
   victim=${svc%-fail}
   fly_checked "$name"

@@ -73,6 +73,14 @@ ServiceOptions parse_service_options(const std::string& process, int argc, char*
   app.add_option("--dds-profile", o.participant_profile,
                  "the participant profile in --profiles (default: the service's own; lunar_hosts_participant on a "
                  "bench spread over hosts)");
+  app.add_option("--participant-id", o.participant_id,
+                 "the RTPS participant id of a restarted service (the bench gives each restart its own)")
+      ->check(CLI::Range(kRestartParticipantIdBase + 1, kRestartParticipantIdLast));
+  if (process == "imu") {
+    app.add_flag("--resume", o.resume,
+                 "a restarted sensor emulator: join the running bench (no START) and answer the plant's replayed "
+                 "truth first");
+  }
   if (process == "monitor") {
     auto* port = app.add_option("--live-port", o.live_port,
                                 "the live stream's port (Foxglove WebSocket + console over HTTP; 0: a free one)")

@@ -19,6 +19,7 @@
 #include "lunar/bench/trajectory_check.hpp"
 #include "lunar/common/applied.hpp"
 #include "lunar/common/errors.hpp"
+#include "lunar/common/restart_ids.hpp"
 #include "lunar/common/segment_files.hpp"
 #include "lunar/common/time.hpp"
 
@@ -164,8 +165,9 @@ class Supervisor {
     std::fflush(stdout);
   }
 
-  /// The command line of one service.
-  std::vector<std::string> argv_of(const Service& sv) const {
+  /// The command line of one service; a restarted one's with its own RTPS participant id
+  /// (restart_participant_id > 0), and the sensor emulator's with --resume.
+  std::vector<std::string> argv_of(const Service& sv, int restart_participant_id = -1) const {
     const std::string can = guidance_can_interface(opts_);
     std::vector<std::string> argv = {opts_.bin_dir + "/lunar-" + sv.name};
     if (sv.name == "board-emu") {
@@ -199,6 +201,12 @@ class Supervisor {
         argv.push_back("--no-live");
       } else {
         argv.insert(argv.end(), {"--live-port", std::to_string(opts_.live_port)});
+      }
+    }
+    if (restart_participant_id > 0) {
+      argv.insert(argv.end(), {"--participant-id", std::to_string(restart_participant_id)});
+      if (sv.name == "imu") {
+        argv.push_back("--resume");
       }
     }
     if (sv.name == "plant" && opts_.lockstep_timeout_s > 0.0) {
@@ -410,44 +418,66 @@ class Supervisor {
       const double now_s = clock_.now_s();
       ServiceDeath d = death_of(n, pid, *code);
       std::string what = death_text(n, pid, *code);
-      const bool may_restart = n == "monitor" && sc_.restart.monitor;
-      if (!may_restart || restarts_[n] >= sc_.restart.max_restarts) {
+      const bool monitor = n == "monitor";
+      // The sensor emulator resumes from the plant's replay, which lockstep bounds, before the
+      // plant's end (after it, nothing is left to answer).
+      const bool imu_resumes = !opts_.realtime && !touchdown_;
+      const bool may_restart = (monitor && sc_.restart.monitor) || (n == "imu" && sc_.restart.imu && imu_resumes);
+      const int participant_id = kRestartParticipantIdBase + 1 + restarts_in_all_;
+      if (!may_restart || restarts_[n] >= sc_.restart.max_restarts || participant_id > kRestartParticipantIdLast) {
         d.action = "failed";
         s_.deaths.push_back(d);
-        if (may_restart) {
+        if (n == "imu" && sc_.restart.imu && !imu_resumes) {
+          what += opts_.realtime ? " (not restarted: a sensor emulator resumes only in lockstep)"
+                                 : " (not restarted: the plant's run had ended)";
+        } else if (may_restart && restarts_[n] >= sc_.restart.max_restarts) {
           what += " (restarted " + std::to_string(restarts_[n]) + " times already: restart.max_restarts " +
                   std::to_string(sc_.restart.max_restarts) + ")";
+        } else if (may_restart) {
+          what += " (not restarted: the run's " + std::to_string(restarts_in_all_) +
+                  " restarts took every RTPS participant id a restart may have, " +
+                  std::to_string(kRestartParticipantIdBase + 1) + " to " + std::to_string(kRestartParticipantIdLast) +
+                  ")";
         }
         return what;
       }
       ++restarts_[n];
-      ++monitor_segment_;
+      ++restarts_in_all_;
+      if (monitor) {
+        ++monitor_segment_;
+      }
       std::string error;
       // The new process's log follows the old one's in the same file.
-      const pid_t fresh = launcher_.spawn(argv_of(sv), log_path(n), error);
+      const pid_t fresh = launcher_.spawn(argv_of(sv, participant_id), log_path(n), error);
       if (fresh < 0) {
         --restarts_[n];
-        --monitor_segment_;
+        --restarts_in_all_;
+        if (monitor) {
+          --monitor_segment_;
+        }
         d.action = "failed";
         s_.deaths.push_back(d);
         return what + "; its restart failed: " + error;
       }
       d.action = "restarted";
       d.new_pid = fresh;
-      d.segment = monitor_segment_;
+      d.segment = monitor ? monitor_segment_ : 0;
       s_.deaths.push_back(d);
       pids_[n] = fresh;
       all_.push_back(fresh);
       heard_at_s_[n] = now_s;  // silent from here on, it is called stalled like any other
       restarted_at_s_[n] = now_s;
       last_hb_.erase(n);
-      announce_pending_ = opts_.live_port >= 0;  // its live stream: a new token, maybe a new port
+      if (monitor) {
+        announce_pending_ = opts_.live_port >= 0;  // its live stream: a new token, maybe a new port
+      }
       stall_grace_until_s_ = now_s + kParticipantLeaseS + opts_.heartbeat_timeout_s;
-      spdlog::warn("{} at sim t = {:.3f} s{}; restarted as pid {} (restart {} of at most {}), recording segment {}",
-                   what, d.sim_time_s,
+      spdlog::warn("{} at sim t = {:.3f} s{}; restarted as pid {} (restart {} of at most {}), {}", what, d.sim_time_s,
                    d.detected_after_s ? fmt::format(", seen {:.0f} ms after the SIGKILL", *d.detected_after_s * 1e3)
                                       : std::string(),
-                   fresh, restarts_[n], sc_.restart.max_restarts, monitor_segment_);
+                   fresh, restarts_[n], sc_.restart.max_restarts,
+                   monitor ? "recording segment " + std::to_string(monitor_segment_)
+                           : std::string("resuming from the plant's replay of the truth after the last command"));
     }
     return "";
   }
@@ -740,6 +770,7 @@ class Supervisor {
   double stall_grace_until_s_ = -1.0;             ///< no stall is called before this (a restart settling)
   std::map<std::string, double> restarted_at_s_;  ///< the bench's clock at each one's last restart
   std::map<std::string, int> restarts_;           ///< restarts so far, by service
+  int restarts_in_all_ = 0;                       ///< restarts of every service (each its own participant id)
   int monitor_segment_ = 0;                       ///< the monitor's recording segment (its restarts)
   std::set<std::size_t> kills_done_;              ///< kill_service faults applied (index in sc_.faults)
   std::map<pid_t, double> killed_at_s_;           ///< the bench's clock at its SIGKILL of each pid

@@ -11,9 +11,11 @@ void StreamTracker::add(const std::string& topic, const std::string& source, std
   if (!finite) {
     ++s.non_finite;
   }
+  bool newest = true;
   if (s.samples > 0) {
     if (seq <= s.last_seq) {
-      ++s.out_of_order;
+      ++s.out_of_order;  // a repeat or a late one: last_seq stays the highest seen
+      newest = false;
     } else if (seq > s.last_seq + 1) {
       s.gaps += seq - s.last_seq - 1;
     }
@@ -26,8 +28,10 @@ void StreamTracker::add(const std::string& topic, const std::string& source, std
     }
   }
   ++s.samples;
-  s.last_seq = seq;
-  s.last_sim_time_ns = sim_time_ns;
+  if (newest) {
+    s.last_seq = seq;
+    s.last_sim_time_ns = sim_time_ns;
+  }
   s.digest.add(bytes, size);
 }
 

@@ -324,7 +324,9 @@ int run_monitor_node(const dds::ServiceOptions& opts) {
   dds::ShutdownSignal shutdown(&waker);
   dds::Participant participant({dds::resolve_domain_id(opts.domain_id), opts.profiles_file,
                                 dds::participant_profile(opts, "lunar_monitor_participant"), "monitor",
-                                opts.segment > 0 ? dds::kRestartParticipantIdBase + opts.segment : -1,
+                                opts.participant_id >= 0 ? opts.participant_id
+                                : opts.segment > 0       ? dds::kRestartParticipantIdBase + opts.segment
+                                                         : -1,
                                 opts.security_dir});
   // Reliable in both modes: in real time the writers are reliable (KEEP_LAST) for the recorder's
   // sake while the control loop reads best effort (deploy/profiles/lunar.xml).

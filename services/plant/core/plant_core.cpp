@@ -328,4 +328,32 @@ std::map<std::string, double> PlantCore::applied_values() const {
   return applied;
 }
 
+TruthHistory::TruthHistory(std::size_t capacity) : ring_(std::max<std::size_t>(capacity, 1)) {}
+
+void TruthHistory::push(std::uint32_t seq, const Truth& t) {
+  ring_[next_] = Entry{seq, t};
+  next_ = (next_ + 1) % ring_.size();
+  size_ = std::min(size_ + 1, ring_.size());
+}
+
+bool TruthHistory::since(std::int64_t t_ns, std::vector<Entry>& out) const {
+  out.clear();
+  if (size_ == 0) {
+    return true;
+  }
+  const std::size_t oldest = (next_ + ring_.size() - size_) % ring_.size();
+  for (std::size_t k = 0; k < size_; ++k) {
+    const Entry& e = ring_[(oldest + k) % ring_.size()];
+    if (e.truth.t_ns > t_ns) {
+      out.push_back(e);
+    }
+  }
+  // Complete when the oldest kept is at or before t_ns, or nothing was ever overwritten.
+  const bool complete = size_ < ring_.size() || ring_[oldest].truth.t_ns <= t_ns;
+  if (out.empty()) {
+    out.push_back(ring_[(next_ + ring_.size() - 1) % ring_.size()]);
+  }
+  return complete;
+}
+
 }  // namespace lunar::plant

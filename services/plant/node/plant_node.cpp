@@ -140,6 +140,16 @@ int run_plant_node(const dds::ServiceOptions& opts) {
   // The bench's progress line: truth every 100 ms of wall time and at the end (not recorded).
   dds::ProgressWriter<msg::TruthState> progress_w(participant, dds::kTruthProgressTopic, &waker);
   dds::Writer<msg::TouchdownReport> touchdown_w(participant, "lunar_control_writer", &waker);
+  // A restarted sensor emulator's start (lunar-imu --resume): every truth after the flight
+  // computer's last command, written when its reader matches. Lockstep holds the plant within
+  // one guidance period of that command, so the history needs that many bus steps (and two
+  // more: the step at the command and the newest).
+  dds::Writer<msg::TruthState> replay_w(participant, wprof, &waker, dds::kTruthReplayTopic);
+  TruthHistory history(static_cast<std::size_t>(sc.rates.guidance_period_ns / sched.bus_step_ns()) + 2);
+  std::vector<TruthHistory::Entry> replay;
+  replay.reserve(history.capacity());
+  int replays_served = 0;  // replay readers served (replay_w.matched_total() then)
+  int truth_readers = 0;   // truth_w.matched_total() at the last replay (or at START)
   dds::Reader<msg::ThrustCommand> cmd_r(participant, rprof, &waker);
   // Real time only: the IMU's samples, to count the late ones (lockstep waits for no sensor).
   std::optional<dds::Reader<msg::ImuSample>> imu_r;
@@ -167,6 +177,7 @@ int run_plant_node(const dds::ServiceOptions& opts) {
   };
 
   const bool started = lockstep.await_start(missing);
+  truth_readers = truth_w.matched_total();
   const auto publish = [&](msg::RunState state) {
     const Truth& t = core.truth();
     msg::SimClock c;
@@ -181,6 +192,7 @@ int run_plant_node(const dds::ServiceOptions& opts) {
     // the recorder. (Holding a cycle's samples back to write them together was measured: it
     // cost more CPU and no speed; tests/bench/README.md.)
     msg::TruthState m = to_msg(t, sc.vehicle.name, ++truth_seq);
+    history.push(truth_seq, t);
     bool ok = truth_w.write(m);
     ok = clock_w.write(c) && ok;
     if (!ok) {
@@ -190,17 +202,44 @@ int run_plant_node(const dds::ServiceOptions& opts) {
     progress_w.offer(m, state != msg::RUN_RUNNING);
   };
 
+  // A new replay reader (a restarted sensor emulator): the truth it must answer first. Served
+  // once its TruthState reader matched too (it makes that one first): the live truth after the
+  // replay must reach it. Counted by readers ever matched, so a new one is seen even when the
+  // killed one's lease ran out between two looks.
+  std::int64_t last_cmd_ns = -1;
+  const auto serve_replay = [&] {
+    if (replay_w.matched_total() <= replays_served || truth_w.matched_total() <= truth_readers) {
+      return;
+    }
+    replays_served = replay_w.matched_total();
+    truth_readers = truth_w.matched_total();
+    const bool complete = history.since(last_cmd_ns, replay);
+    bool ok = true;
+    for (const auto& e : replay) {
+      msg::TruthState m = to_msg(e.truth, sc.vehicle.name, e.seq);
+      ok = replay_w.write(m) && ok;
+    }
+    if (!ok || !complete) {
+      ++errors;
+    }
+    spdlog::warn(
+        "a restarted sensor emulator joined: replayed {} truth samples (seq {} to {}) after the last command "
+        "at t = {} ns{}{}",
+        replay.size(), replay.empty() ? 0 : replay.front().seq, replay.empty() ? 0 : replay.back().seq, last_cmd_ns,
+        complete ? "" : "; the history lacks some (the replay has a gap)", ok ? "" : "; a replay write was refused");
+  };
+
   int exit_code = kExitOk;
   if (started) {
     heartbeat.set_state(msg::PROC_RUNNING);
     spdlog::info("run started: {} mode, bus step {} ns", opts.realtime ? "real-time" : "lockstep", sched.bus_step_ns());
     Command cmd;  // engine off until guidance commands otherwise
     cmd.u_thrust_I = core.truth().q_IB * Vec3::UnitX();
-    std::int64_t last_cmd_ns = -1;
     std::int64_t last_imu_ns = 0;
     std::vector<msg::ThrustCommand> cmds;
     std::vector<msg::ImuSample> imus;
     const auto drain = [&] {
+      serve_replay();
       cmds.clear();
       cmd_r.take_all(cmds);
       for (const auto& c : cmds) {

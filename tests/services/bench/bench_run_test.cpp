@@ -12,6 +12,7 @@
 #include <utility>
 #include <vector>
 
+#include "../../support/config_error.hpp"
 #include "lunar/bench/clock.hpp"
 #include "lunar/bench/flight.hpp"
 #include "lunar/bench/hosts.hpp"
@@ -401,9 +402,10 @@ TEST(BenchRunTest, DiscoveryTimeoutNamesWhatIsNotReadyAndWhy) {
 }
 
 TEST(BenchRunTest, AServiceThatDiesIsNamedWithItsExitCodeAndLogAndItsSharedMemoryRemoved) {
-  // GIVEN a run in which lunar-imu is killed (SIGKILL) at 3 s, leaving shared memory behind,
-  // and services that ignore STOP until SIGTERM
+  // GIVEN a run in which lunar-imu (restart policy fail) is killed (SIGKILL) at 3 s, leaving
+  // shared memory behind, and services that ignore STOP until SIGTERM
   FakeBench b("dies");
+  b.sc.restart.imu = false;
   b.all_report(0.5, ServiceState::kReady);
   touch(b.dir / "shm" / "fastrtps_before");
   b.transport.at(3.0, [&] {
@@ -494,6 +496,95 @@ TEST(BenchRunTest, AKilledMonitorIsRestartedIntoANewRecordingSegmentAndTheRunGoe
   // the killed segment's counts are unknown, not 0
   EXPECT_TRUE(j["recording_segments"][0]["samples"].is_null());
   EXPECT_EQ(j["recording_segments"][1]["samples"], 120);
+}
+
+// GIVEN the default restart policy WHEN the sensor emulator dies twice THEN each time the bench
+// starts a new one with --resume and a participant id of its own (the monitor's restart takes the
+// next), and the run goes on to its landing.
+TEST(BenchRunTest, AKilledSensorEmulatorIsRestartedWithResumeAndAParticipantIdOfItsOwn) {
+  FakeBench b("imu_restart");
+  b.all_report(0.5, ServiceState::kReady);
+  b.all_report(0.6, ServiceState::kRunning);
+  b.transport.at(2.0, [&] { b.launcher.exit(kImu, 137); });
+  b.transport.at(3.0, [&] { b.launcher.exit(1004, 137); });  // the restarted one
+  b.transport.at(4.0, [&] { b.launcher.exit(kMonitor, 137); });
+  b.transport.at(5.0, [&] {
+    std::ofstream(fs::path(b.opts.out_dir) / "digest-1.json")
+        << R"({"digest": "abc", "samples": 120, "gaps": 0, "before_first": 40})";
+  });
+  b.lands_at(6.0);
+  b.services_exit_on_stop();
+
+  const int rc = b.run();
+
+  EXPECT_EQ(rc, kExitOk) << b.s.message;
+  EXPECT_EQ(b.s.verdict, Verdict::kLanded);
+  ASSERT_EQ(b.launcher.spawned.size(), 7u);
+  const auto value_of = [](const std::vector<std::string>& argv, const std::string& option) -> std::string {
+    const auto it = std::find(argv.begin(), argv.end(), option);
+    return it == argv.end() || it + 1 == argv.end() ? "<none>" : *(it + 1);
+  };
+  const auto has = [](const std::vector<std::string>& argv, const std::string& flag) {
+    return std::find(argv.begin(), argv.end(), flag) != argv.end();
+  };
+  for (std::size_t k = 0; k < 4; ++k) {  // the first processes: neither
+    EXPECT_FALSE(has(b.launcher.spawned[k], "--resume") || has(b.launcher.spawned[k], "--participant-id"));
+  }
+  for (std::size_t k : {4u, 5u}) {
+    EXPECT_EQ(b.launcher.spawned[k][0], "/opt/lunar/bin/lunar-imu");
+    EXPECT_TRUE(has(b.launcher.spawned[k], "--resume"));
+  }
+  EXPECT_EQ(value_of(b.launcher.spawned[4], "--participant-id"), "101");
+  EXPECT_EQ(value_of(b.launcher.spawned[5], "--participant-id"), "102");
+  EXPECT_EQ(b.launcher.spawned[6][0], "/opt/lunar/bin/lunar-monitor");
+  EXPECT_FALSE(has(b.launcher.spawned[6], "--resume"));
+  EXPECT_EQ(value_of(b.launcher.spawned[6], "--participant-id"), "103");
+  EXPECT_EQ(value_of(b.launcher.spawned[6], "--segment"), "1");
+  ASSERT_EQ(b.s.deaths.size(), 3u);
+  EXPECT_EQ(b.s.deaths[0].service, "imu");
+  EXPECT_EQ(b.s.deaths[0].action, "restarted");
+  EXPECT_EQ(b.s.deaths[0].new_pid, 1004);
+  EXPECT_EQ(b.s.deaths[0].segment, 0);  // a segment is the monitor's
+  EXPECT_EQ(b.s.deaths[1].pid, 1004);
+  EXPECT_EQ(b.s.deaths[1].action, "restarted");
+  EXPECT_EQ(b.s.deaths[2].service, "monitor");
+  EXPECT_EQ(b.s.deaths[2].segment, 1);
+}
+
+// GIVEN restarts that took every participant id a restart may have (19) WHEN the sensor
+// emulator dies once more THEN it is not restarted and the run ends failed saying why.
+TEST(BenchRunTest, ARestartBeyondTheLastParticipantIdFailsTheRunSayingSo) {
+  FakeBench b("ids_used_up");
+  b.sc.restart.max_restarts = 10;
+  b.all_report(0.5, ServiceState::kReady);
+  b.all_report(0.6, ServiceState::kRunning);
+  // the monitor 10 times, then the sensor emulator 9 times, then once more
+  pid_t monitor = kMonitor;
+  pid_t imu = kImu;
+  pid_t next = 1004;
+  for (int k = 0; k < 20; ++k) {
+    b.transport.at(1.0 + 0.2 * k, [&, k] {
+      if (k < 10) {
+        b.launcher.exit(monitor, 137);
+        monitor = next++;
+      } else {
+        b.launcher.exit(imu, 137);
+        imu = next++;
+      }
+    });
+  }
+  b.services_exit_on_stop();
+
+  const int rc = b.run();
+
+  EXPECT_EQ(rc, kExitServiceFailed);
+  EXPECT_EQ(b.launcher.spawned.size(), 4u + 19u);
+  EXPECT_NE(b.s.message.find("not restarted: the run's 19 restarts took every RTPS participant id a restart may "
+                             "have, 101 to 119"),
+            std::string::npos)
+      << b.s.message;
+  ASSERT_EQ(b.s.deaths.size(), 20u);
+  EXPECT_EQ(b.s.deaths.back().action, "failed");
 }
 
 // GIVEN `restart: monitor: fail`, or restarts used up WHEN the monitor dies THEN the run ends
@@ -808,13 +899,8 @@ TEST(HostsTest, TheExampleParsesAndEachErrorNamesTheFieldAndTheBound) {
   EXPECT_EQ(error_of("dds_profile: p\n" + ok_hosts + "services: {plant: [a]}\n"),
             "h.yaml: services.plant = <not a scalar>: must be the name of one of the hosts");
   EXPECT_THROW(load_hosts("/nonexistent/hosts.yaml"), ConfigError);
-  try {
-    (void)load_hosts(std::string(LUNAR_SOURCE_DIR) + "/deploy/hosts");
-    ADD_FAILURE() << "a folder was loaded as a hosts file";
-  } catch (const ConfigError& e) {
-    EXPECT_EQ(std::string(e.what()),
-              std::string(LUNAR_SOURCE_DIR) + "/deploy/hosts: cannot open the hosts file (--hosts): it is a folder");
-  }
+  EXPECT_EQ(test::config_error_of([] { return load_hosts(std::string(LUNAR_SOURCE_DIR) + "/deploy/hosts"); }),
+            std::string(LUNAR_SOURCE_DIR) + "/deploy/hosts: cannot open the hosts file (--hosts): it is a folder");
 
   // A placed service this run does not have is refused: guidance beside a CAN flight computer,
   // the bridge in a run without one.

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <set>
 
+#include "../../support/config_error.hpp"
 #include "lunar/common/errors.hpp"
 #include "lunar/common/scenario.hpp"
 
@@ -44,13 +45,8 @@ TEST(CampaignTest, BadFilesSayTheFileTheFieldTheValueAndTheBound) {
             0u);
   EXPECT_NE(error_of("name: t\nbase: nope.yaml\n").find("base = nope.yaml: no such scenario file"), std::string::npos);
   // a folder as the campaign file (it opens, and reads empty)
-  try {
-    (void)load_campaign(std::string(LUNAR_SOURCE_DIR) + "/deploy/campaigns");
-    ADD_FAILURE() << "a folder was loaded as a campaign";
-  } catch (const ConfigError& e) {
-    EXPECT_EQ(std::string(e.what()),
-              std::string(LUNAR_SOURCE_DIR) + "/deploy/campaigns: cannot open the campaign file: it is a folder");
-  }
+  EXPECT_EQ(test::config_error_of([] { return load_campaign(std::string(LUNAR_SOURCE_DIR) + "/deploy/campaigns"); }),
+            std::string(LUNAR_SOURCE_DIR) + "/deploy/campaigns: cannot open the campaign file: it is a folder");
   EXPECT_NE(error_of(std::string(kBase) + "runs: 0\n").find("runs = 0: must be in [1, 100000]"), std::string::npos);
   EXPECT_NE(error_of(std::string(kBase) + "runs: 2.5\n").find("runs = 2.5: must be a whole number"), std::string::npos);
   EXPECT_NE(error_of(std::string(kBase) + "sweep:\n  - {field: vehicle.isp_s, values: [300, x]}\n")

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "lunar/common/constants.hpp"
+#include "lunar/imu/resume.hpp"
 #include "lunar/plant/plant_core.hpp"
 
 namespace lunar::imu {
@@ -244,6 +245,112 @@ TEST(ImuCoreTest, VelocimeterNeedsThreeBeamsOnTheSurface) {
   EXPECT_LT(valid, 3);
   EXPECT_FALSE(o.velocimeter->valid);
   EXPECT_EQ(o.velocimeter->status, kStatusOutOfRange);
+}
+
+TruthInput truth_at(std::int64_t t_ns) {
+  TruthInput t;
+  t.t_ns = t_ns;
+  t.interval_start_ns = t_ns - 5'000'000;
+  return t;
+}
+
+TEST(ResumeIntakeTest, StartsAtTheReplaysFirstAndAnswersInThePlantsOrder) {
+  ResumeIntake in;
+  // Live samples before the replay: held, those before its start dropped when it comes.
+  in.offer(11, truth_at(55'000'000), false);
+  in.offer(9, truth_at(45'000'000), false);
+  in.open();
+  EXPECT_FALSE(in.next().has_value()) << "nothing before the replay's first sample";
+  in.offer(10, truth_at(50'000'000), true);
+  EXPECT_EQ(in.first_seq(), 10u);
+  EXPECT_EQ(in.duplicates(), 1u);  // seq 9, before the replay's start
+  auto a = in.next();
+  ASSERT_TRUE(a.has_value());
+  EXPECT_EQ(a->first, 10u);
+  EXPECT_EQ(a->second.t_ns, 50'000'000);
+  auto b = in.next();  // 11 came live before the replay's copy of it
+  ASSERT_TRUE(b.has_value());
+  EXPECT_EQ(b->first, 11u);
+  in.offer(11, truth_at(55'000'000), true);  // the replay's copy: a duplicate
+  in.offer(13, truth_at(65'000'000), false);
+  EXPECT_FALSE(in.next().has_value()) << "12 is not in yet: 13 waits";
+  in.offer(12, truth_at(60'000'000), true);
+  EXPECT_EQ(in.next()->first, 12u);
+  EXPECT_EQ(in.next()->first, 13u);
+  EXPECT_FALSE(in.next().has_value());
+  EXPECT_EQ(in.duplicates(), 2u);
+  EXPECT_EQ(in.answered(), 4u);
+  EXPECT_EQ(in.overflows(), 0u);
+}
+
+TEST(ResumeIntakeTest, HoldsEverythingUntilOpenAndRefusesBeyondItsCapacity) {
+  ResumeIntake in(3);
+  in.offer(5, truth_at(25'000'000), true);
+  in.offer(6, truth_at(30'000'000), false);
+  in.offer(7, truth_at(35'000'000), false);
+  EXPECT_FALSE(in.next().has_value()) << "the writers are not matched yet";
+  in.offer(8, truth_at(40'000'000), false);
+  EXPECT_EQ(in.overflows(), 1u);
+  EXPECT_EQ(in.held(), 3u);
+  in.open();
+  EXPECT_EQ(in.next()->first, 5u);
+  EXPECT_EQ(in.next()->first, 6u);
+  EXPECT_EQ(in.next()->first, 7u);
+  EXPECT_FALSE(in.next().has_value()) << "8 was refused: it never comes out";
+}
+
+// A restarted emulator (a fresh core reset at the replay's first interval) gives the same IMU
+// increments as the one that was never killed, sample by sample (ideal IMU: no noise to differ).
+TEST(ResumeIntakeTest, AResumedCoreAnswersLikeTheUninterruptedOne) {
+  Scenario sc;
+  sc.rates.imu_period_ns = 10'000'000;  // 2 bus steps per IMU sample
+  plant::PlantCore plant(plant::Config{sc});
+  ImuCore whole(Config{sc});
+  whole.step(0, from(plant.truth()));
+  plant::Command c;
+  c.engine_on = true;
+  c.throttle = 0.7;
+  c.u_thrust_I = Vec3(0.3, 1.0, 0.2).normalized();
+  std::vector<TruthInput> truths;
+  for (int k = 1; k <= 40; ++k) {
+    plant.step(k * 5'000'000LL, c);
+    truths.push_back(from(plant.truth()));
+  }
+  std::vector<ImuOutput> expected;
+  for (const auto& t : truths) {
+    if (auto o = whole.step(t.t_ns, t).imu) {
+      expected.push_back(*o);
+    }
+  }
+  // Killed after the sample of 100 ms (the last command's instant): the replay starts at the
+  // truth of 105 ms, whose interval starts at 100 ms.
+  ImuCore resumed(Config{sc});
+  ResumeIntake in;
+  in.open();
+  for (std::size_t k = 20; k < truths.size(); ++k) {  // truths[k] is at (k + 1) * 5 ms
+    in.offer(static_cast<std::uint32_t>(k + 2), truths[k], true);
+  }
+  bool first = true;
+  std::vector<ImuOutput> got;
+  while (auto n = in.next()) {
+    if (first) {
+      resumed.reset(n->second.interval_start_ns);
+      first = false;
+    }
+    if (auto o = resumed.step(n->second.t_ns, n->second).imu) {
+      got.push_back(*o);
+    }
+  }
+  ASSERT_EQ(resumed.rejected_inputs(), 0u);
+  ASSERT_EQ(got.size(), 10u);  // 110 ms to 200 ms
+  for (std::size_t i = 0; i < got.size(); ++i) {
+    const ImuOutput& e = expected[expected.size() - got.size() + i];
+    EXPECT_EQ(got[i].t_ns, e.t_ns);
+    EXPECT_EQ(got[i].interval_ns, e.interval_ns);
+    EXPECT_LT((got[i].dv_B_mps - e.dv_B_mps).norm(), 1e-12) << "sample " << i;
+    EXPECT_LT((got[i].dtheta_B_rad - e.dtheta_B_rad).norm(), 1e-15) << "sample " << i;
+  }
+  EXPECT_EQ(got.front().t_ns, 110'000'000);
 }
 
 }  // namespace

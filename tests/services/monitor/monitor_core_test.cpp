@@ -12,12 +12,16 @@ TEST(MonitorCoreTest, SequenceGapsAndReorderingAreCountedPerStream) {
   t.add("lunar/ImuSample", "imu", 2, 5, b, 2);
   t.add("lunar/ImuSample", "imu", 5, 20, b, 2);    // 3 and 4 missing
   t.add("lunar/ImuSample", "imu", 5, 20, b, 2);    // repeated
+  t.add("lunar/ImuSample", "imu", 2, 5, b, 2);     // repeated again, older: each repeat counts
+  t.add("lunar/ImuSample", "imu", 6, 25, b, 2);    // the next after the highest: no gap
   t.add("lunar/TruthState", "plant", 3, 0, b, 2);  // 1 and 2 never arrived
   EXPECT_EQ(t.streams().at("lunar/ImuSample/imu").gaps, 2u);
-  EXPECT_EQ(t.streams().at("lunar/ImuSample/imu").out_of_order, 1u);
+  EXPECT_EQ(t.streams().at("lunar/ImuSample/imu").out_of_order, 2u);
+  EXPECT_EQ(t.streams().at("lunar/ImuSample/imu").last_seq, 6u);
+  EXPECT_EQ(t.streams().at("lunar/ImuSample/imu").last_sim_time_ns, 25);
   EXPECT_EQ(t.streams().at("lunar/TruthState/plant").gaps, 2u);
   EXPECT_EQ(t.total_gaps(), 4u);
-  EXPECT_EQ(t.total_samples(), 5u);
+  EXPECT_EQ(t.total_samples(), 7u);
   EXPECT_EQ(t.total_non_finite(), 0u);
 }
 

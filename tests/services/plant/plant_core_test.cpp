@@ -243,5 +243,31 @@ TEST(PlantCoreTest, TimeLimitEndsTheRunWithoutContact) {
   EXPECT_NEAR(p.end()->altitude_m, 100e3, 1.0);
 }
 
+TEST(TruthHistoryTest, GivesTheTruthsAfterAnInstantAndTheNewestWhenNone) {
+  TruthHistory h(6);
+  std::vector<TruthHistory::Entry> out;
+  EXPECT_TRUE(h.since(0, out));
+  EXPECT_TRUE(out.empty()) << "nothing published yet";
+  for (std::uint32_t k = 1; k <= 9; ++k) {
+    Truth t;
+    t.t_ns = k * 5'000'000LL;
+    h.push(k, t);
+  }
+  EXPECT_EQ(h.size(), 6u);
+  // After the command of 20 ms: 25 to 45 ms, seq 5 to 9, oldest first (4 at 20 ms is kept too).
+  EXPECT_TRUE(h.since(20'000'000, out));
+  ASSERT_EQ(out.size(), 5u);
+  EXPECT_EQ(out.front().seq, 5u);
+  EXPECT_EQ(out.back().seq, 9u);
+  EXPECT_EQ(out.back().truth.t_ns, 45'000'000);
+  // Nothing after 45 ms: the newest alone.
+  EXPECT_TRUE(h.since(45'000'000, out));
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_EQ(out.front().seq, 9u);
+  // After 10 ms: 15 ms was overwritten (20 ms, seq 4, is the oldest kept): the replay has a gap.
+  EXPECT_FALSE(h.since(10'000'000, out));
+  EXPECT_EQ(out.front().seq, 4u);
+}
+
 }  // namespace
 }  // namespace lunar::plant

@@ -64,6 +64,9 @@ struct FaultConfig {
 struct RestartConfig {
   /// The monitor restarts and records into a new segment (OUT/recording-N.mcap, N = 1, 2, ...).
   bool monitor = true;
+  /// The sensor emulator restarts (lunar-imu --resume) and answers the plant's replay of every
+  /// truth after the flight computer's last command, then the live truth: the descent goes on.
+  bool imu = true;
   /// Restarts of one service before its next death fails the run.
   int max_restarts = 3;
 };

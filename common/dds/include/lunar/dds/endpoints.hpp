@@ -52,6 +52,9 @@ class Writer : private eprosima::fastdds::dds::DataWriterListener {
 
   /// Number of readers currently matched.
   int matched() const { return matched_.load(); }
+  /// Readers ever matched: grows with each new one, whatever left meanwhile (a new reader is
+  /// seen even when an old one's lease ran out between two looks).
+  int matched_total() const { return matched_total_.load(); }
   const std::string& topic_name() const { return topic_name_; }
 
   /// Waits until every matched reliable reader acknowledged every sample; false on timeout.
@@ -66,6 +69,7 @@ class Writer : private eprosima::fastdds::dds::DataWriterListener {
   void on_publication_matched(eprosima::fastdds::dds::DataWriter*,
                               const eprosima::fastdds::dds::PublicationMatchedStatus& s) override {
     matched_.store(s.current_count);
+    matched_total_.store(s.total_count);
     if (waker_ != nullptr) {
       waker_->notify();
     }
@@ -76,6 +80,7 @@ class Writer : private eprosima::fastdds::dds::DataWriterListener {
   std::string topic_name_;
   eprosima::fastdds::dds::DataWriter* writer_ = nullptr;
   std::atomic<int> matched_{0};
+  std::atomic<int> matched_total_{0};
 };
 
 /// The end of a service: waits until every matched reader (the recorder among them) has
@@ -98,9 +103,10 @@ std::string unacknowledged(double timeout_s, W&... writers) {
 template <class T>
 class Reader : private eprosima::fastdds::dds::DataReaderListener {
  public:
+  /// handler: as set_handler(), from the reader's creation on (nothing is ever queued).
   Reader(Participant& p, const std::string& profile, Waker* waker = nullptr,
-         const std::string& topic_name = TopicTraits<T>::kName)
-      : participant_(p), waker_(waker) {
+         const std::string& topic_name = TopicTraits<T>::kName, std::function<void(T&)> handler = {})
+      : participant_(p), waker_(waker), handler_(std::move(handler)) {
     auto* topic = p.topic(topic_name, eprosima::fastdds::dds::TypeSupport(new typename TopicTraits<T>::PubSubType()));
     reader_ = p.subscriber()->create_datareader_with_profile(topic, profile, this);
     if (reader_ == nullptr) {
@@ -244,13 +250,13 @@ class Reader : private eprosima::fastdds::dds::DataReaderListener {
 
   Participant& participant_;
   Waker* waker_;
+  std::function<void(T&)> handler_;
   eprosima::fastdds::dds::DataReader* reader_ = nullptr;
   std::mutex mutex_;
   std::deque<T> queue_;
   std::deque<std::int64_t> receipts_;  ///< with stamp_: each queued sample's receipt [ns]
   std::deque<std::int64_t> sources_;   ///< with stamp_: each queued sample's source timestamp [ns]
   bool stamp_ = false;
-  std::function<void(T&)> handler_;
   std::atomic<int> matched_{0};
   std::atomic<std::uint64_t> received_{0};
   std::atomic<std::int64_t> wake_from_ns_{std::numeric_limits<std::int64_t>::min()};

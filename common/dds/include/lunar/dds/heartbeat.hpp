@@ -52,6 +52,12 @@ struct ServiceOptions {
   /// The participant profile in profiles_file (--dds-profile; "": the service's own, e.g.
   /// lunar_participant): lunar_hosts_participant on a bench spread over hosts.
   std::string participant_profile;
+  /// A restarted service (--resume): it joins the running bench without waiting for START, and
+  /// the sensor emulator answers the plant's replay (kTruthReplayTopic) first.
+  bool resume = false;
+  /// The RTPS participant id (--participant-id; -1: the first free one). The bench gives each
+  /// restart its own, kRestartParticipantIdBase + 1 to kRestartParticipantIdLast.
+  int participant_id = -1;
 };
 
 /// opts.participant_profile, or own when none was given.

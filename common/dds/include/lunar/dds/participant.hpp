@@ -13,6 +13,8 @@
 #include <utility>
 #include <vector>
 
+#include "lunar/common/restart_ids.hpp"
+
 namespace lunar::dds {
 
 /// A failure of the DDS layer (profile file not loadable, entity not creatable).
@@ -21,9 +23,8 @@ class DdsError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-/// The first participant id of restarted services (+1 for each restart). Ids up to 119 keep the
-/// UDP ports inside their domain's 250 (7400 + 250 * domain + 10 + 2 * id).
-inline constexpr int kRestartParticipantIdBase = 100;
+using lunar::kRestartParticipantIdBase;  // lunar/common/restart_ids.hpp
+using lunar::kRestartParticipantIdLast;
 
 /// How to create a participant.
 struct ParticipantOptions {

@@ -42,6 +42,10 @@ LUNAR_DDS_TOPIC(CanBridgeStats, "lunar/CanBridgeStats")
 /// The plant's truth for progress displays: at most every 100 ms of wall time and the last
 /// state, best effort (TruthState itself goes out every bus step).
 inline constexpr const char* kTruthProgressTopic = "lunar/progress/TruthState";
+/// The plant's replay for a restarted sensor emulator (lunar-imu --resume): every truth it
+/// published after the flight computer's last command, written once each time a new reader
+/// matches (reliable; TruthState itself is never written twice).
+inline constexpr const char* kTruthReplayTopic = "lunar/replay/TruthState";
 /// The flight computer's status for progress displays: at most every 100 ms of wall time and at
 /// every phase change, best effort (GuidanceStatus itself goes out every guidance cycle).
 inline constexpr const char* kStatusProgressTopic = "lunar/progress/GuidanceStatus";

@@ -18,14 +18,14 @@ namespace lunar::monitor {
 struct StreamStats {
   std::uint64_t samples = 0;
   std::uint64_t gaps = 0;          ///< samples missing according to header.seq
-  std::uint64_t out_of_order = 0;  ///< seq not above the last one
+  std::uint64_t out_of_order = 0;  ///< seq not above the highest before it (each repeat or late one)
   std::uint32_t first_seq = 0;     ///< header.seq of the first sample recorded
   /// A recorder that joined mid-run (a restart's new segment): the samples of this writer before
   /// its first one here (first_seq - 1), recorded by the earlier segments or lost while no
   /// recorder ran; never counted as gaps.
   std::uint64_t before_first = 0;
-  std::uint32_t last_seq = 0;
-  std::int64_t last_sim_time_ns = 0;
+  std::uint32_t last_seq = 0;         ///< the highest seq recorded
+  std::int64_t last_sim_time_ns = 0;  ///< the sim time of that sample
   /// Samples with a NaN or an infinity in a float or double member: recorded as they came (a
   /// recorder keeps what was sent), counted here; what the monitor derives (the trajectory, the
   /// reference) skips them.

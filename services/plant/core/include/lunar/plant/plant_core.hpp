@@ -11,6 +11,7 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "lunar/common/geometry.hpp"
 #include "lunar/common/moon.hpp"
@@ -112,6 +113,37 @@ class PlantCore {
   Vec3 w_I_ = Vec3::Zero();      ///< running integral of thrust acceleration, MCI [m/s]
   Vec3 omega_I_ = Vec3::Zero();  ///< body rate, MCI axes (acceleration limited)
   bool propellant_exhausted_ = false;
+};
+
+/// The plant's last published truths with their header seq, for a restarted sensor emulator:
+/// what it must answer first is every truth after the flight computer's last command (the
+/// killed emulator may have answered none of them), and lockstep bounds those by one guidance
+/// period (the plant waits for each due command). Fixed capacity: no allocation after
+/// construction (since() fills a vector the caller reserved).
+class TruthHistory {
+ public:
+  /// One published truth and its header seq.
+  struct Entry {
+    std::uint32_t seq = 0;
+    Truth truth;
+  };
+  /// capacity >= 1 (0 is taken as 1).
+  explicit TruthHistory(std::size_t capacity);
+  /// Keeps t (published with seq), overwriting the oldest when full.
+  void push(std::uint32_t seq, const Truth& t);
+  /// The truths stamped after t_ns, oldest first, into out (cleared first); the newest alone
+  /// when none is, so a replay is never empty once anything was published. False when some
+  /// truth after t_ns was already overwritten (the capacity was too small: a replay with a gap).
+  bool since(std::int64_t t_ns, std::vector<Entry>& out) const;
+  /// Truths kept now.
+  std::size_t size() const { return size_; }
+  /// Truths kept at most.
+  std::size_t capacity() const { return ring_.size(); }
+
+ private:
+  std::vector<Entry> ring_;
+  std::size_t next_ = 0;  ///< where the next push goes
+  std::size_t size_ = 0;
 };
 
 }  // namespace lunar::plant
