@@ -71,9 +71,9 @@ struct TypedChannel : Channel {
       : reader(p, profile, w),
         in_digest(digest),
         tap(live_tap),
-        finite_check(parsed_schema(std::string(msg::idl::k_common) + idl_text), dds::TopicTraits<T>::kTypeName) {
+        schema(std::string(msg::idl::k_common) + idl_text),
+        finite_check(parsed_schema(schema), dds::TopicTraits<T>::kTypeName) {
     reader.stamp_receipts();
-    const std::string schema = std::string(msg::idl::k_common) + idl_text;
     const auto sid = mcap.add_schema(dds::TopicTraits<T>::kTypeName, "omgidl", schema);
     channel_id = mcap.add_channel(sid, dds::TopicTraits<T>::kName, "cdr");
     live_id = static_cast<std::uint32_t>(tap.channels.size() + 1);
@@ -128,6 +128,7 @@ struct TypedChannel : Channel {
   std::uint16_t channel_id = 0;
   bool in_digest;
   LiveTap& tap;
+  const std::string schema;     ///< the IDL text of T with the common types (MCAP, live stream, check)
   NonFiniteCheck finite_check;  ///< NaN and infinity: counted by the tracker (data streams), logged
   std::uint64_t flagged = 0;    ///< samples of this topic with a NaN or an infinity, or that do not decode
   static constexpr std::uint64_t kFlaggedLogged = 5;  ///< per topic; the rest are not logged
