@@ -423,7 +423,8 @@ class Supervisor {
       // plant's end (after it, nothing is left to answer).
       const bool imu_resumes = !opts_.realtime && !touchdown_;
       const bool may_restart = (monitor && sc_.restart.monitor) || (n == "imu" && sc_.restart.imu && imu_resumes);
-      const int participant_id = kRestartParticipantIdBase + 1 + restarts_in_all_;
+      const int restarts_so_far = restarts_in_all();
+      const int participant_id = kRestartParticipantIdBase + 1 + restarts_so_far;
       if (!may_restart || restarts_[n] >= sc_.restart.max_restarts || participant_id > kRestartParticipantIdLast) {
         d.action = "failed";
         s_.deaths.push_back(d);
@@ -434,7 +435,7 @@ class Supervisor {
           what += " (restarted " + std::to_string(restarts_[n]) + " times already: restart.max_restarts " +
                   std::to_string(sc_.restart.max_restarts) + ")";
         } else if (may_restart) {
-          what += " (not restarted: the run's " + std::to_string(restarts_in_all_) +
+          what += " (not restarted: the run's " + std::to_string(restarts_so_far) +
                   " restarts took every RTPS participant id a restart may have, " +
                   std::to_string(kRestartParticipantIdBase + 1) + " to " + std::to_string(kRestartParticipantIdLast) +
                   ")";
@@ -442,7 +443,6 @@ class Supervisor {
         return what;
       }
       ++restarts_[n];
-      ++restarts_in_all_;
       if (monitor) {
         ++monitor_segment_;
       }
@@ -451,7 +451,6 @@ class Supervisor {
       const pid_t fresh = launcher_.spawn(argv_of(sv, participant_id), log_path(n), error);
       if (fresh < 0) {
         --restarts_[n];
-        --restarts_in_all_;
         if (monitor) {
           --monitor_segment_;
         }
@@ -770,12 +769,19 @@ class Supervisor {
   double stall_grace_until_s_ = -1.0;             ///< no stall is called before this (a restart settling)
   std::map<std::string, double> restarted_at_s_;  ///< the bench's clock at each one's last restart
   std::map<std::string, int> restarts_;           ///< restarts so far, by service
-  int restarts_in_all_ = 0;                       ///< restarts of every service (each its own participant id)
-  int monitor_segment_ = 0;                       ///< the monitor's recording segment (its restarts)
-  std::set<std::size_t> kills_done_;              ///< kill_service faults applied (index in sc_.faults)
-  std::map<pid_t, double> killed_at_s_;           ///< the bench's clock at its SIGKILL of each pid
-  std::map<std::string, double> last_heard_s_;    ///< the bench's clock at each one's last heartbeat (never reset)
-  bool announce_pending_ = false;                 ///< a restarted monitor's live stream is still to be announced
+  /// Restarts so far of every service (each took a participant id of its own).
+  int restarts_in_all() const {
+    int n = 0;
+    for (const auto& kv : restarts_) {
+      n += kv.second;
+    }
+    return n;
+  }
+  int monitor_segment_ = 0;                     ///< the monitor's recording segment (its restarts)
+  std::set<std::size_t> kills_done_;            ///< kill_service faults applied (index in sc_.faults)
+  std::map<pid_t, double> killed_at_s_;         ///< the bench's clock at its SIGKILL of each pid
+  std::map<std::string, double> last_heard_s_;  ///< the bench's clock at each one's last heartbeat (never reset)
+  bool announce_pending_ = false;               ///< a restarted monitor's live stream is still to be announced
   TruthProgress last_truth_;
   std::optional<Touchdown> touchdown_;
   std::int64_t end_ns_ = 0;  ///< the plant's last instant, from its end report
